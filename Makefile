@@ -1,0 +1,29 @@
+# Two commands do everything on a fresh machine:  make run   and   make test
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+CORES  ?= 2
+
+.PHONY: venv run test lint bench clean
+
+venv: $(STAMP)
+
+# Rebuilt only when the project's dependency list changes.
+$(STAMP): pyproject.toml
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	@$(BIN)/pip install --quiet --upgrade pip >/dev/null
+	@$(BIN)/pip install --quiet -e ".[test]"
+	@touch $(STAMP)
+
+run: venv
+	$(BIN)/snakemake -j$(CORES)
+
+test: venv
+	$(BIN)/python -m pytest -q
+
+lint: venv
+	$(BIN)/snakemake --lint
+
+clean:
+	rm -rf results logs benchmarks .snakemake

@@ -1,0 +1,1 @@
+"""placeholder: filled by the theory work (issue 2)."""
