@@ -1,0 +1,22 @@
+# longrunout: DEM (LAMMPS) experiments of Parez & Aharonov (2015) and their theory.
+#   snakemake -j2                                   every configured case
+#   snakemake -j2 results/acceleration/h48/com.h5   one case
+#   snakemake -j2 --configfile config/tiny.yaml     the tiny CI scene
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/packing.smk"
+include: "workflow/rules/flow.smk"
+include: "workflow/rules/postprocess.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        all_case_outputs(),

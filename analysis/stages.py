@@ -1,0 +1,115 @@
+"""The DEM stages of one case, as plain functions (the workflow's scripts call these).
+
+settle: loose packing -> LAMMPS sedimentation -> settled.restart + layer.json
+flow:   settled.restart -> LAMMPS slope [-> flat] -> folder of raw in-situ output
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from analysis import decks, packing
+from analysis.grains import layer_geometry, max_overlap
+from analysis.lammps_output import read_ave_time
+from analysis.run import LammpsRunError, check_overlap, publish, run_deck, write_json
+from analysis.scenes import Case
+
+
+def write_initial_packing(case: Case, data_out, deck_out) -> dict:
+    """Write the overlap-free loose packing and the settle deck for ``case``'s packing."""
+    d = case.material["d"]
+    p = packing.loose_packing(case.h_d, case.width_d, d, case.seed)
+    gap = packing.min_gap(p)
+    if gap < -1e-9 * d:
+        raise ValueError(f"{case.packing}: initial packing overlaps by {-gap:.3g} m (bug)")
+    packing.write_lammps_data(p, data_out, case.material["rho_p"])
+    Path(deck_out).write_text(decks.render("in.settle.lmp", decks.settle_values(case, p.yhi - p.ylo)))
+    return {"n_flow": p.n_flow, "n_base": p.n_base, "ylo": p.ylo, "yhi": p.yhi, "width": p.width}
+
+
+def settle(case: Case, deck, data, restart_out, dump_out, layer_out, ranks=1, mpi="mpirun", log=None) -> dict:
+    """Sediment the packing; check it; publish restart, final dump and layer.json."""
+    label = f"packing {case.fidelity}/{case.packing}"
+    deck_text = Path(deck).read_text()
+    work, info = run_deck(deck_text, "in.settle.lmp", {"initial.data": Path(data)}, Path(restart_out),
+                          ranks=ranks, mpi=mpi, label=label, numerics=case.numerics, log_stream=log)
+    try:
+        ylo = _data_ylo(data)
+        geometry = layer_geometry(work / "settled.dump", ylo)
+        overlap = max_overlap(work / "settled.dump")
+        check_overlap(overlap, case.material["d"], case.numerics["max_overlap_d"], label, case.numerics)
+        layer = {**geometry.as_dict(), "ylo": ylo, "h_d_measured": geometry.h / case.material["d"],
+                 "max_overlap_d": overlap["max_overlap"] / case.material["d"],
+                 "mean_overlap_d": overlap["mean_overlap"] / case.material["d"],
+                 "lammps_version": info["version"], "ranks": info["ranks"], "loop_s": info["loop_s"],
+                 "steps": info["steps"], "deck_sha256": decks.deck_hash(deck_text)}
+        publish(work, {"settled.restart": Path(restart_out), "settled.dump": Path(dump_out)})
+    except BaseException:
+        import shutil
+
+        shutil.rmtree(work, ignore_errors=True)
+        raise
+    write_json(layer_out, layer)
+    return layer
+
+
+def _data_ylo(data) -> float:
+    with open(data) as fh:
+        for line in fh:
+            if line.rstrip().endswith("ylo yhi"):
+                return float(line.split()[0])
+    raise ValueError(f"{data}: no 'ylo yhi' line")
+
+
+def render_flow(case: Case, layer_json, deck_out) -> None:
+    """Write the flow deck of ``case`` (only the outputs its scene asks for)."""
+    layer = json.loads(Path(layer_json).read_text())
+    Path(deck_out).write_text(decks.render("in.flow.lmp", decks.flow_values(case, layer["y_surface"])))
+
+
+def run_flow(case: Case, deck, restart, out_dir, ranks=1, mpi="mpirun", log=None) -> dict:
+    """Run the flow deck; check overlaps and the COM series; publish the raw folder."""
+    label = f"case {case.scene}/{case.name}"
+    deck_text = Path(deck).read_text()
+    out_dir = Path(out_dir)
+    work, info = run_deck(deck_text, "in.flow.lmp", {"settled.restart": Path(restart)}, out_dir,
+                          ranks=ranks, mpi=mpi, label=label, numerics=case.numerics, log_stream=log)
+    try:
+        series = read_ave_time(work / "com.txt")
+        finite = all(np.all(np.isfinite(v)) for v in series.values())
+        if not finite or series["t"].size == 0:
+            raise LammpsRunError(f"{label}: the COM series holds NaN or nothing: the integration blew up; "
+                                 f"lower dt_factor (now {case.numerics['dt_factor']})")
+        overlap = max_overlap(work / "overlap.dump")
+        check_overlap(overlap, case.material["d"], case.numerics["max_overlap_d"], label, case.numerics)
+        summary = {"lammps_version": info["version"], "ranks": info["ranks"], "loop_s": info["loop_s"],
+                   "steps": info["steps"], "atoms": info["atoms"], "wall_s": info["wall_s"],
+                   "max_overlap_d": overlap["max_overlap"] / case.material["d"],
+                   "mean_overlap_d": overlap["mean_overlap"] / case.material["d"],
+                   "overlap_frames": overlap["frames"], "markers": info["markers"],
+                   "deck_sha256": decks.deck_hash(deck_text), "grid": info.get("grid")}
+        write_json(work / "run.json", summary)
+        (work / "in.flow.lmp").unlink()
+        (work / "settled.restart").unlink()
+        staged = work.with_name(work.name + ".done")
+        work.rename(staged)
+        publish_dir(staged, out_dir)
+    except BaseException:
+        import shutil
+
+        shutil.rmtree(work, ignore_errors=True)
+        raise
+    return summary
+
+
+def publish_dir(src: Path, dest: Path) -> None:
+    """Replace folder ``dest`` by ``src`` (rename; the old one, if any, is removed first)."""
+    import os
+    import shutil
+
+    if dest.exists():
+        shutil.rmtree(dest)
+    os.replace(src, dest)

@@ -1,0 +1,40 @@
+# Flow of one case: the deck is rendered (and kept) next to its results, then
+# run by LAMMPS from the shared settled packing.
+
+
+rule render_flow:
+    input:
+        layer=lambda wc: f"{packing_dir(case_of(wc))}/layer.json",
+        template=TEMPLATES / "in.flow.lmp",
+        contact=TEMPLATES / "contact.lmp",
+    output:
+        deck="results/{scene}/{case}/in.flow.lmp",
+    params:
+        case=case_of,
+        settings=lambda wc: settings_of(case_of(wc)),
+    log:
+        "logs/{scene}/{case}/render_flow.log",
+    localrule: True
+    script:
+        "../scripts/render_flow.py"
+
+
+rule run_flow:
+    input:
+        deck="results/{scene}/{case}/in.flow.lmp",
+        restart=lambda wc: f"{packing_dir(case_of(wc))}/settled.restart",
+    output:
+        raw=directory("results/{scene}/{case}/lammps"),
+    params:
+        case=case_of,
+        settings=lambda wc: settings_of(case_of(wc)),
+    log:
+        "logs/{scene}/{case}/run_flow.log",
+    benchmark:
+        "benchmarks/{scene}/{case}/run_flow.tsv"
+    threads: RANKS
+    resources:
+        tasks=RANKS,
+        mpi="mpirun",
+    script:
+        "../scripts/run_flow.py"

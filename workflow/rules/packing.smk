@@ -1,0 +1,42 @@
+# Settled packings: made once per (fidelity, h, width, seed), shared by every
+# angle and drop height that needs them.
+
+
+rule initial_packing:
+    output:
+        data="results/packings/{fidelity}/{packing}/initial.data",
+        deck="results/packings/{fidelity}/{packing}/in.settle.lmp",
+    input:
+        template=TEMPLATES / "in.settle.lmp",
+        contact=TEMPLATES / "contact.lmp",
+    params:
+        case=packing_of,
+        settings=lambda wc: settings_of(packing_of(wc), packing=True),
+    log:
+        "logs/packings/{fidelity}/{packing}/initial_packing.log",
+    localrule: True
+    script:
+        "../scripts/initial_packing.py"
+
+
+rule settle:
+    input:
+        data="results/packings/{fidelity}/{packing}/initial.data",
+        deck="results/packings/{fidelity}/{packing}/in.settle.lmp",
+    output:
+        restart="results/packings/{fidelity}/{packing}/settled.restart",
+        dump="results/packings/{fidelity}/{packing}/settled.dump",
+        layer="results/packings/{fidelity}/{packing}/layer.json",
+    params:
+        case=packing_of,
+        settings=lambda wc: settings_of(packing_of(wc), packing=True),
+    log:
+        "logs/packings/{fidelity}/{packing}/settle.log",
+    benchmark:
+        "benchmarks/packings/{fidelity}/{packing}/settle.tsv"
+    threads: RANKS
+    resources:
+        tasks=RANKS,
+        mpi="mpirun",
+    script:
+        "../scripts/settle.py"

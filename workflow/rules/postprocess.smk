@@ -1,0 +1,49 @@
+# Raw LAMMPS output -> self-describing HDF5 (com.h5, profiles.h5, profiles_dump.h5).
+
+
+rule com_series:
+    input:
+        raw="results/{scene}/{case}/lammps",
+        layer=lambda wc: f"{packing_dir(case_of(wc))}/layer.json",
+    output:
+        "results/{scene}/{case}/com.h5",
+    params:
+        case=case_of,
+        settings=lambda wc: settings_of(case_of(wc)),
+    log:
+        "logs/{scene}/{case}/com_series.log",
+    localrule: True
+    script:
+        "../scripts/com_series.py"
+
+
+rule depth_profiles:
+    input:
+        raw="results/{scene}/{case}/lammps",
+        layer=lambda wc: f"{packing_dir(case_of(wc))}/layer.json",
+    output:
+        "results/{scene}/{case}/profiles.h5",
+    params:
+        case=case_of,
+        settings=lambda wc: settings_of(case_of(wc)),
+    log:
+        "logs/{scene}/{case}/depth_profiles.log",
+    localrule: True
+    script:
+        "../scripts/depth_profiles.py"
+
+
+rule dump_profiles:
+    input:
+        raw="results/{scene}/{case}/lammps",
+        layer=lambda wc: f"{packing_dir(case_of(wc))}/layer.json",
+    output:
+        "results/{scene}/{case}/profiles_dump.h5",
+    params:
+        case=case_of,
+        settings=lambda wc: settings_of(case_of(wc)),
+    log:
+        "logs/{scene}/{case}/dump_profiles.log",
+    localrule: True
+    script:
+        "../scripts/dump_profiles.py"

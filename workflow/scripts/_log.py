@@ -1,0 +1,14 @@
+"""Send a script's output to its rule's ``log:`` file (snakemake-workflows style)."""
+import contextlib
+import sys
+
+
+@contextlib.contextmanager
+def logged(snakemake):
+    """Redirect stdout and stderr to ``snakemake.log[0]`` for the block."""
+    with open(snakemake.log[0], "w") as log, contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+        try:
+            yield log
+        except Exception as exc:  # the message is what the user needs; also in the log
+            print(f"FAILED: {exc}", file=log)
+            raise
