@@ -2,12 +2,18 @@
 #   snakemake -j2                                   every configured case
 #   snakemake -j2 results/acceleration/h48/com.h5   one case
 #   snakemake -j2 --configfile config/tiny.yaml     the tiny CI scene
+from pathlib import Path
+
 from snakemake.utils import min_version
 
 min_version("9.0")
 
 
-configfile: "config/config.yaml"
+# The default config, found next to this Snakefile whatever the working
+# directory; a --configfile on the command line replaces it (not merged).
+if not workflow.overwrite_configfiles:
+
+    configfile: str(Path(workflow.basedir) / "config" / "config.yaml")
 
 
 include: "workflow/rules/common.smk"

@@ -144,13 +144,14 @@ def flow_values(case: Case, h_top: float, restart_file: str = "settled.restart")
     if values["dumps"]:
         values["dump_every"] = steps(out["dumps_every_s"], dt)
     if case.slope_stop == "steady":
-        window = steps(case.steady_window_s, dt)
-        nrepeat = min(100, window)
+        # fix ave/time needs Nfreq = a multiple of Nevery >= Nevery * Nrepeat
+        nrepeat = min(100, steps(case.steady_window_s, dt))
+        nevery = max(1, steps(case.steady_window_s, dt) // nrepeat)
         values.update(
-            steady_window=window,
+            steady_window=nevery * nrepeat,
             steady_window_s=case.steady_window_s,
             steady_nrepeat=nrepeat,
-            steady_nevery=window // nrepeat,
+            steady_nevery=nevery,
             steady_tol=case.steady_tol,
         )
     return values

@@ -12,9 +12,9 @@ import numpy as np
 
 def _fmt(x) -> str:
     a = np.asarray(x, dtype=float)
-    if a.ndim == 0:
-        return f"{float(a):g}"
-    return f"array with offending value(s) {a.ravel()[:5].tolist()}"
+    if a.size == 1:
+        return f"{float(a.ravel()[0]):g}"
+    return f"{a.ravel()[:5].tolist()}" + (" ..." if a.size > 5 else "")
 
 
 def as_float(name: str, x) -> np.ndarray:

@@ -15,7 +15,7 @@ from scipy import special
 
 from . import _checks as ck
 from .rheology import Rheology, check_rheology
-from .series import acceleration_time
+from .series import _gauss_w, acceleration_time
 from .slope import exit_surface_velocity
 
 
@@ -56,9 +56,7 @@ def flat_distance_profile(v_top, h, Tbar, mu0, g=9.81, n_quad=200):
     """
     vt = ck.nonnegative("v_top", v_top)
     ck.positive("h", h)
-    x, wt = np.polynomial.legendre.leggauss(int(n_quad))
-    w = 0.5 * (x + 1.0)
-    wt = 0.5 * wt
+    w, wt = _gauss_w(int(n_quad))
     vs = vt[..., None] * (1.0 - w**3)
     Tb = np.asarray(Tbar, dtype=float)[..., None]
     return ck.out(np.sum(wt * 2.0 * w * np.asarray(layer_distance(vs, Tb, mu0, g)), axis=-1))

@@ -151,10 +151,14 @@ def steady_profile(y, h, d, theta, rh: Rheology, g=9.81):
     return ck.out(vs * (1.0 - (yy / hh) ** 1.5))
 
 
+@lru_cache(maxsize=16)
 def _gauss_w(m: int):
     """Gauss-Legendre nodes/weights on w in [0, 1] (y = h w^2 removes the y^{1/2} singularities)."""
-    x, wt = np.polynomial.legendre.leggauss(m)
-    return 0.5 * (x + 1.0), 0.5 * wt
+    x, wt = special.roots_legendre(m)
+    w, wt = 0.5 * (x + 1.0), 0.5 * wt
+    w.flags.writeable = False
+    wt.flags.writeable = False
+    return w, wt
 
 
 def _check_v0(v0, y):

@@ -110,8 +110,10 @@ def ensure_slurm_installed(timeout_s: float = 900) -> InstallResult:
 
 
 def slurm_version() -> str:
+    # not `sinfo --version`: every client, even for --version, first needs a
+    # slurm.conf ("fatal: Could not establish a configuration source")
     p = subprocess.run(
-        [_which("sinfo") or "sinfo", "--version"], capture_output=True, text=True
+        [_which("slurmctld") or "slurmctld", "-V"], capture_output=True, text=True
     )
     return p.stdout.strip()
 
@@ -165,6 +167,7 @@ SlurmctldPidFile={d}/slurmctld.pid
 SlurmdPidFile={d}/slurmd.pid
 SlurmctldLogFile={d}/log/slurmctld.log
 SlurmdLogFile={d}/log/slurmd.log
+MailProg=/bin/true
 SlurmctldDebug=info
 SlurmdDebug=info
 ProctrackType=proctrack/linuxproc
@@ -197,6 +200,7 @@ class Cluster:
     cluster_name: str
     env: dict  # os.environ + SLURM_CONF: use for every SLURM client call
     startup_seconds: float = 0.0
+    hostname_resolves: bool = True
     procs: dict = dataclasses.field(default_factory=dict)
 
     def run(self, *cmd: str, timeout: float = 60, check: bool = True):
@@ -236,11 +240,22 @@ def _wait(pred, timeout_s: float, what: str, cluster: Cluster, interval=0.25):
     )
 
 
+PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:  # runs in the child between fork and exec
+    with contextlib.suppress(Exception):
+        ctypes.CDLL(None).prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+
+
 def _start(cluster: Cluster, name: str, cmd: list[str]) -> None:
+    # Own process group (so we can killpg it), and SIGTERM if the Python
+    # process dies without running our `finally` (e.g. SIGKILLed pytest).
     log = open(cluster.workdir / "log" / f"{name}.stdout", "wb")
     cluster.procs[name] = subprocess.Popen(
         cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
         env=cluster.env, start_new_session=True, cwd=cluster.workdir,
+        preexec_fn=_die_with_parent,
     )
     log.close()
 
@@ -421,9 +436,6 @@ def one_node_cluster(
 
     host, mem = _node_hardware()
     addr = "127.0.0.1"
-    if not _resolves_to_loopback(host):
-        # Not fatal: NodeAddr is given explicitly; slurmd is started with -N.
-        pass
     cluster_name = f"t{os.getpid()}"  # short, lower-case: used in state files
     partition = "debug"
     munge_socket = d / "munge" / "munge.socket.2"
@@ -439,6 +451,9 @@ def one_node_cluster(
         if k.startswith(("SLURM_JOB", "SLURM_STEP", "SBATCH_", "SRUN_", "SALLOC_")):
             env.pop(k)
     cluster = Cluster(d, conf, host, partition, cluster_name, env)
+    # SLURM itself is told the address (NodeAddr, SlurmctldHost=host(addr));
+    # MPICH's hydra, though, connects back to `hostname`, so record this.
+    cluster.hostname_resolves = _resolves_to_loopback(host)
 
     linked = False
     old_subreaper = _set_subreaper(True)

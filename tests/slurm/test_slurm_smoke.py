@@ -98,7 +98,8 @@ rule lammps_mpirun:        # MPICH's hydra mpirun inside the allocation
     input: "in.test"
     output: "mpirun/log.lammps"
     resources: tasks=2, mpi="mpirun", mem_mb=1000, runtime=10
-    shell: "{resources.mpi} -n {resources.tasks} lmp -in {input} -log {output} -nocite"
+    shell: "env | grep ^SLURM_ | sort > mpirun/slurm_env.txt; "
+           "{resources.mpi} -n {resources.tasks} lmp -in {input} -log {output} -nocite"
 
 rule lammps_srun:          # srun + Slurm's PMI2 plugin talking to MPICH
     input: "in.test"
@@ -157,6 +158,9 @@ def test_snakemake_slurm_executor_mpi(cluster, tmp_path, slurm_timings):
         reason="snakemake-executor-plugin-slurm not installed (pip install -e '.[slurm]')",
     )
     assert SNAKEMAKE.exists(), SNAKEMAKE
+    assert cluster.hostname_resolves, (
+        f"hostname {cluster.node!r} does not resolve to loopback: MPICH's mpirun "
+        "would fail to connect back; add it to /etc/hosts")
     root = _write_workflow(tmp_path / "wf", cluster.partition)
     env = dict(cluster.env, PATH=f"{VENV_BIN}{os.pathsep}{cluster.env['PATH']}")
     t0 = time.monotonic()
@@ -189,6 +193,10 @@ def test_snakemake_slurm_executor_mpi(cluster, tmp_path, slurm_timings):
         assert "2 by 1 by 1 MPI processor grid" in log, (launcher, log[-2000:])
         assert re.search(r"with 2 MPI tasks x 1 OpenMP threads", log), launcher
         assert re.search(r"on 2 procs for 1000 steps with 100 atoms", log), launcher
+    # the jobstep plugin strips SLURM_* (bar the job id) before running an
+    # MPI rule's shell, so hydra's mpirun does not see the allocation
+    slurm_env = (root / "mpirun" / "slurm_env.txt").read_text()
+    assert "SLURM_JOB_ID=" in slurm_env, slurm_env
     where = (root / "where.txt").read_text()
     assert re.match(rf"job=\d+ host={cluster.node}$", where.strip()), where
     summary = (root / "summary.txt").read_text()

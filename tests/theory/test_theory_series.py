@@ -74,7 +74,7 @@ def test_bn_at_rest_closed_form():
 
 def test_series_reproduces_initial_profile():
     h, d, theta = 3.0, 0.1, 35.0
-    v0 = lambda y: 5.0 * np.sin(np.pi * y / (2 * h)) ** 0 * (1 - (y / h) ** 2)  # noqa: E731
+    v0 = lambda y: 5.0 * (1 - (y / h) ** 2)  # noqa: E731
     y = np.linspace(0, h, 41)
     v = th.velocity_profile(y, 0.0, h, d, theta, RH, v0=v0, n_modes=60)
     np.testing.assert_allclose(v, v0(y), atol=2e-3 * 5.0)
@@ -141,8 +141,9 @@ def test_com_velocity_eq11_and_series():
     np.testing.assert_allclose(th.com_velocity(t, h, d, theta, RH), eq11, rtol=1e-13)
     # series COM = numerical depth average of the series profile
     full = th.com_velocity(t, h, d, theta, RH, n_modes=40)
+    ser = th.mode_series(h, d, theta, RH, n_modes=40)
     for ti, c in zip(t, full):
-        q = integrate.quad(lambda y: th.velocity_profile(y, ti, h, d, theta, RH, n_modes=40), 0, h, limit=200)[0] / h
+        q = integrate.quad(lambda y: ser.velocity(y, ti), 0, h, limit=200)[0] / h
         assert c == pytest.approx(q, rel=1e-8)
     # one-mode Eq. 11 is only approximate: it differs from the series, by less than 10 %
     assert np.all(np.abs(eq11 / full - 1) < 0.1) and np.any(np.abs(eq11 / full - 1) > 1e-4)

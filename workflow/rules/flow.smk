@@ -12,6 +12,8 @@ rule render_flow:
     params:
         case=case_of,
         settings=lambda wc: settings_of(case_of(wc)),
+    conda:
+        "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/render_flow.log",
     localrule: True
@@ -28,6 +30,8 @@ rule run_flow:
     params:
         case=case_of,
         settings=lambda wc: settings_of(case_of(wc)),
+    conda:
+        "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/run_flow.log",
     benchmark:

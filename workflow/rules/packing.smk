@@ -12,6 +12,8 @@ rule initial_packing:
     params:
         case=packing_of,
         settings=lambda wc: settings_of(packing_of(wc), packing=True),
+    conda:
+        "../envs/longrunout.yaml"
     log:
         "logs/packings/{fidelity}/{packing}/initial_packing.log",
     localrule: True
@@ -30,6 +32,8 @@ rule settle:
     params:
         case=packing_of,
         settings=lambda wc: settings_of(packing_of(wc), packing=True),
+    conda:
+        "../envs/longrunout.yaml"
     log:
         "logs/packings/{fidelity}/{packing}/settle.log",
     benchmark:

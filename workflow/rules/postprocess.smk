@@ -10,6 +10,8 @@ rule com_series:
     params:
         case=case_of,
         settings=lambda wc: settings_of(case_of(wc)),
+    conda:
+        "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/com_series.log",
     localrule: True
@@ -26,6 +28,8 @@ rule depth_profiles:
     params:
         case=case_of,
         settings=lambda wc: settings_of(case_of(wc)),
+    conda:
+        "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/depth_profiles.log",
     localrule: True
@@ -42,6 +46,8 @@ rule dump_profiles:
     params:
         case=case_of,
         settings=lambda wc: settings_of(case_of(wc)),
+    conda:
+        "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/dump_profiles.log",
     localrule: True

@@ -1,0 +1,39 @@
+"""Shared fixtures: the tiny scene run once through snakemake for the session."""
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SNAKEMAKE = Path(sys.executable).with_name("snakemake")
+TINY = ROOT / "config" / "tiny.yaml"
+
+
+def run_snakemake(workdir: Path, *args: str, check: bool = True, timeout: int = 600) -> subprocess.CompletedProcess:
+    """Run the project's workflow with ``workdir`` as working directory."""
+    cmd = [str(SNAKEMAKE), "-s", str(ROOT / "Snakefile"), "--directory", str(workdir), *args]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
+                          env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    if check and proc.returncode != 0:
+        raise AssertionError(f"snakemake failed ({proc.returncode}):\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}")
+    return proc
+
+
+@pytest.fixture(scope="session")
+def tiny_run(tmp_path_factory) -> Path:
+    """Working directory in which the tiny scene has been run by `snakemake -j2`."""
+    work = tmp_path_factory.mktemp("tiny")
+    run_snakemake(work, "--configfile", str(TINY), "-j2")
+    return work
+
+
+@pytest.fixture()
+def tiny_config_dict():
+    import yaml
+
+    return yaml.safe_load(TINY.read_text())

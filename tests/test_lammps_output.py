@@ -1,0 +1,66 @@
+"""Readers of LAMMPS text output, on small files written the way LAMMPS writes them."""
+import numpy as np
+import pytest
+
+from analysis.lammps_output import marker, read_ave_chunk, read_ave_time, read_log
+
+AVE_TIME = """# Time-averaged data for fix com_series
+# TimeStep v_t v_x_com v_v_com v_ke v_stage
+0 0 0 0 0 1
+100 0.01 0.001 0.2 0.02 1
+200 0.02 0.003 0.3 0.05 2
+"""
+
+AVE_CHUNK = """# Chunk-averaged data for fix profiles and group flow
+# Timestep Number-of-chunks Total-count
+# Chunk Coord1 Ncount mass v_mvx density/mass
+0 2 3
+1 0.05 2 19.6 0 1950
+2 0.15 1 19.6 0 980
+100 2 3
+1 0.05 2 19.6 3.92 1950
+2 0.15 1 19.6 9.8 980
+200 2 3
+1 0.05 2 19.6 3.92 1950
+"""
+
+
+def test_ave_time(tmp_path):
+    path = tmp_path / "com.txt"
+    path.write_text(AVE_TIME)
+    s = read_ave_time(path)
+    assert list(s) == ["TimeStep", "t", "x_com", "v_com", "ke", "stage"]
+    np.testing.assert_allclose(s["v_com"], [0, 0.2, 0.3])
+
+
+def test_ave_time_rejects_other_files(tmp_path):
+    path = tmp_path / "x.txt"
+    path.write_text("1 2 3\n")
+    with pytest.raises(ValueError, match="TimeStep"):
+        read_ave_time(path)
+
+
+def test_ave_chunk_drops_a_block_cut_short(tmp_path):
+    path = tmp_path / "profiles.txt"
+    path.write_text(AVE_CHUNK)
+    steps, names, values = read_ave_chunk(path)
+    assert names == ["Chunk", "Coord1", "Ncount", "mass", "v_mvx", "density/mass"]
+    np.testing.assert_array_equal(steps, [0, 100])
+    assert values.shape == (2, 2, 6)
+    assert values[1, 1, 4] == 9.8
+
+
+def test_log_facts(tmp_path):
+    log = tmp_path / "log.lammps"
+    log.write_text(
+        "LAMMPS (22 Jul 2025 - Update 4)\n  2 by 1 by 1 MPI processor grid\n"
+        "Loop time of 1.5 on 2 procs for 1000 steps with 300 atoms\n"
+        "LONGRUNOUT slope_end time 1.25 x_com 0.5 v_com 1.0\n"
+        "Loop time of 0.5 on 2 procs for 200 steps with 300 atoms\n"
+    )
+    info = read_log(log)
+    assert info["version"] == "22 Jul 2025 - Update 4"
+    assert info["ranks"] == 2 and info["grid"] == (2, 1, 1)
+    assert info["loop_s"] == pytest.approx(2.0) and info["steps"] == 1200
+    assert marker(info, "slope_end") == {"time": 1.25, "x_com": 0.5, "v_com": 1.0}
+    assert info["errors"] == []

@@ -1,0 +1,141 @@
+"""The tiny scene through snakemake, end to end (real LAMMPS, a few seconds)."""
+import json
+
+import h5py
+import numpy as np
+import pytest
+import yaml
+
+from analysis import h5io
+from analysis.decks import deck_hash
+from analysis.lammps_output import marker, read_log
+
+from conftest import ROOT, TINY, run_snakemake
+
+pytestmark = pytest.mark.workflow
+
+CASE = "results/tiny/h12"
+
+
+def test_outputs_follow_the_contract(tiny_run):
+    data, attrs = h5io.read(tiny_run / CASE / "com.h5")
+    assert set(data) == {"time", "x_com", "v_com", "ke", "stage"}
+    with h5py.File(tiny_run / CASE / "com.h5") as f:
+        units = {name: f[name].attrs["units"] for name in f}
+    assert units["time"] == "s" and units["x_com"] == "m" and units["v_com"] == "m/s"
+    for key in ("h", "d", "theta", "H_com", "width_d", "E", "dt", "seed", "n_grains",
+                "lammps_version", "deck_sha256", "h_d", "fidelity"):
+        assert key in attrs, key
+    assert attrs["theta"] == 24.0 and attrs["H_com"] == 0.5 and attrs["E"] == 1.31e9
+    deck = (tiny_run / CASE / "in.flow.lmp").read_text()
+    assert attrs["deck_sha256"] == deck_hash(deck)
+    assert attrs["lammps_version"].startswith("22 Jul 2025")
+    profiles, pattrs = h5io.read(tiny_run / CASE / "profiles.h5")
+    assert profiles["vx"].shape == (profiles["time"].size, profiles["y"].size)
+    assert profiles["solid_fraction"].shape == profiles["vx"].shape
+    assert pattrs["case"] == "h12"
+    # bulk of the settled layer: area fraction of a random disk packing
+    bulk = (profiles["y"] > 0.2 * attrs["h"]) & (profiles["y"] < 0.8 * attrs["h"])
+    assert 0.7 < profiles["solid_fraction"][0, bulk].mean() < 0.9
+
+
+def test_no_atoms_lost_and_constant_count(tiny_run):
+    run = json.loads((tiny_run / CASE / "lammps" / "run.json").read_text())
+    layer = json.loads((tiny_run / "results/packings/tiny/h12_w16_s1/layer.json").read_text())
+    assert run["atoms"] == layer["n_flow"] + layer["n_base"]
+    log = (tiny_run / CASE / "lammps" / "log.lammps").read_text()
+    assert "Lost atoms" not in log and "ERROR" not in log
+    assert run["max_overlap_d"] < 0.05
+
+
+def test_slope_to_flat_switch_at_slope_length(tiny_run):
+    data, attrs = h5io.read(tiny_run / CASE / "com.h5")
+    length = attrs["slope_length"]
+    assert length == pytest.approx(0.5 / np.sin(np.radians(24)))
+    stage = data["stage"]
+    first_flat = int(np.argmax(stage == 2))
+    assert first_flat > 0 and np.all(stage[:first_flat] == 1) and np.all(stage[first_flat:] == 2)
+    # the switch happens between two consecutive output samples
+    assert data["x_com"][first_flat - 1] < length <= data["x_com"][first_flat]
+    end = marker(read_log(tiny_run / CASE / "lammps" / "log.lammps"), "slope_end")
+    assert length <= end["x_com"] < length + end["v_com"] * (data["time"][1] - data["time"][0])
+
+
+def test_flat_stage_dissipates_and_ends_at_rest(tiny_run):
+    data, _ = h5io.read(tiny_run / CASE / "com.h5")
+    flat = data["stage"] == 2
+    ke = data["ke"][flat]
+    assert ke[-1] < 0.05 * ke[0]
+    # only dissipation acts on the flat plane: no sample gains more than 2 % of the initial energy
+    assert np.all(np.diff(ke) <= 0.02 * ke[0])
+    info = read_log(tiny_run / CASE / "lammps" / "log.lammps")
+    config = yaml.safe_load(TINY.read_text())
+    assert abs(marker(info, "flat_end")["v_com"]) < config["scenes"]["tiny"]["v_stop"]
+
+
+def test_dump_profiles_agree_with_in_situ(tiny_run):
+    insitu, _ = h5io.read(tiny_run / CASE / "profiles.h5")
+    dump, _ = h5io.read(tiny_run / CASE / "profiles_dump.h5")
+    np.testing.assert_allclose(insitu["time"], dump["time"], rtol=1e-9)
+    # LAMMPS may add a last partial bin at the top: compare the bins both have
+    common = np.intersect1d(np.round(insitu["y"], 9), np.round(dump["y"], 9))
+    assert common.size >= dump["y"].size - 1
+    i = np.searchsorted(np.round(insitu["y"], 9), common)
+    j = np.searchsorted(np.round(dump["y"], 9), common)
+    np.testing.assert_array_equal(insitu["count"][:, i], dump["count"][:, j])
+    # same grains, same bins: equal up to the 9 digits written in the dump
+    np.testing.assert_allclose(insitu["vx"][:, i], dump["vx"][:, j], atol=1e-6)
+    np.testing.assert_allclose(insitu["solid_fraction"][:, i], dump["solid_fraction"][:, j], atol=1e-6)
+
+
+def test_same_seed_same_result(tiny_run, tmp_path):
+    run_snakemake(tmp_path, "--configfile", str(TINY), "-j2", f"{CASE}/com.h5")
+    a, _ = h5io.read(tiny_run / CASE / "com.h5")
+    b, _ = h5io.read(tmp_path / CASE / "com.h5")
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name])
+
+
+def test_one_case_by_path_runs_only_what_it_needs(tiny_run, tmp_path):
+    proc = run_snakemake(tmp_path, "--configfile", str(TINY), "-n", f"{CASE}/com.h5")
+    out = proc.stdout
+    assert "dump_profiles" not in out and "depth_profiles" not in out
+    for rule in ("initial_packing", "settle", "render_flow", "run_flow", "com_series"):
+        assert rule in out
+    # and nothing at all when it is up to date
+    proc = run_snakemake(tiny_run, "--configfile", str(TINY), "-n", f"{CASE}/com.h5")
+    assert "Nothing to be done" in proc.stdout + proc.stderr
+
+
+def test_failed_lammps_run_fails_its_rule_and_leaves_nothing(tmp_path, tiny_config_dict):
+    config = tiny_config_dict
+    config["fidelities"]["tiny"]["dt_factor"] = 400  # far beyond the collision time
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(config))
+    proc = run_snakemake(tmp_path, "--configfile", str(path), "-j2", check=False)
+    assert proc.returncode != 0
+    text = proc.stdout + proc.stderr
+    assert "tiny/h12_w16_s1" in text  # names the packing that failed
+    assert "dt_factor" in text  # and the likely cause
+    assert not (tmp_path / "results/packings/tiny/h12_w16_s1/settled.restart").exists()
+    assert not (tmp_path / "results/packings/tiny/h12_w16_s1/layer.json").exists()
+    assert not (tmp_path / CASE / "com.h5").exists()
+    leftovers = list((tmp_path / "results/packings/tiny").rglob(".*run-*"))
+    assert leftovers == []
+
+
+def test_bad_config_is_refused_before_anything_runs(tmp_path, tiny_config_dict):
+    config = tiny_config_dict
+    config["scenes"]["tiny"]["theta"] = [24, "steep"]
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(config))
+    proc = run_snakemake(tmp_path, "--configfile", str(path), "-j2", check=False)
+    assert proc.returncode != 0
+    text = proc.stdout + proc.stderr
+    assert "theta" in text and "'steep' is not of type 'number'" in text
+    assert not (tmp_path / "results").exists()
+
+
+def test_lint_passes(tmp_path):
+    proc = run_snakemake(tmp_path, "--configfile", str(TINY), "--lint", check=False)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
