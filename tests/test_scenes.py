@@ -79,3 +79,13 @@ def test_slope_length():
     (case,) = cases_from_config(config)
     assert case.slope_length == pytest.approx(4.0)
     assert case.has_flat
+
+
+@pytest.mark.parametrize("name", ["config.yaml", "paper.yaml", "tiny.yaml"])
+def test_shipped_configs_are_valid(name):
+    from pathlib import Path
+
+    from analysis.scenes import load_config
+
+    config = load_config(Path(__file__).resolve().parent.parent / "config" / name)
+    assert cases_from_config(config)

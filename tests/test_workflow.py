@@ -10,7 +10,7 @@ from analysis import h5io
 from analysis.decks import deck_hash
 from analysis.lammps_output import marker, read_log
 
-from conftest import ROOT, TINY, run_snakemake
+from snake_helpers import TINY, run_snakemake
 
 pytestmark = pytest.mark.workflow
 

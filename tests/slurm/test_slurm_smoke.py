@@ -175,7 +175,8 @@ def test_snakemake_slurm_executor_mpi(cluster, tmp_path, slurm_timings):
                     f"\n{cluster.log_tail()}")
     wall = time.monotonic() - t0
     report = (f"snakemake rc={p.returncode}\n--- stdout\n{p.stdout[-4000:]}\n"
-              f"--- stderr\n{p.stderr[-8000:]}\n{_slurm_logs(root)}")
+              f"--- stderr\n{p.stderr[-8000:]}\n{_slurm_logs(root)}\n"
+              f"{cluster.log_tail(80)}")
     assert p.returncode == 0, report
 
     # every remote rule really went through sbatch (jobs named by the run uuid)

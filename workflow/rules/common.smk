@@ -13,6 +13,8 @@ CASES = {(c.scene, c.name): c for c in cases_from_config(config)}
 PACKINGS = packings_from_cases(list(CASES.values()))
 RANKS = config["ranks"]
 TEMPLATES = Path(workflow.basedir) / "lammps_inputs"
+# Decks are re-rendered when the code that turns settings into numbers changes.
+RENDER_CODE = [Path(workflow.basedir) / "analysis" / name for name in ("decks.py", "contact.py", "packing.py")]
 
 
 wildcard_constraints:

@@ -7,6 +7,7 @@ rule render_flow:
         layer=lambda wc: f"{packing_dir(case_of(wc))}/layer.json",
         template=TEMPLATES / "in.flow.lmp",
         contact=TEMPLATES / "contact.lmp",
+        code=RENDER_CODE,
     output:
         deck="results/{scene}/{case}/in.flow.lmp",
     params:

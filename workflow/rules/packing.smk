@@ -9,6 +9,7 @@ rule initial_packing:
     input:
         template=TEMPLATES / "in.settle.lmp",
         contact=TEMPLATES / "contact.lmp",
+        code=RENDER_CODE,
     params:
         case=packing_of,
         settings=lambda wc: settings_of(packing_of(wc), packing=True),
