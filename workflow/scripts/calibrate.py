@@ -1,0 +1,10 @@
+"""Shim: steady cases -> rheology.json + mu(I) figure (analysis.figures.make_calibration)."""
+import sys; sys.path.insert(0, snakemake.scriptdir)  # noqa: E702,F821
+from _log import logged  # noqa: E402
+
+from analysis.figures import make_calibration  # noqa: E402
+
+sm = snakemake  # noqa: F821
+with logged(sm):
+    make_calibration(list(sm.input.com), list(sm.input.profiles), sm.output.rheology, sm.output.figure,
+                     sm.output.table)

@@ -1,0 +1,9 @@
+"""Shim: Figure 3, v_COM(t) DEM vs Eq. 11 vs full series + error table (analysis.figures.make_figure3)."""
+import sys; sys.path.insert(0, snakemake.scriptdir)  # noqa: E702,F821
+from _log import logged  # noqa: E402
+
+from analysis.figures import make_figure3  # noqa: E402
+
+sm = snakemake  # noqa: F821
+with logged(sm):
+    make_figure3(list(sm.input.com), sm.input.rheology, sm.output.figure, sm.output.csv, sm.output.md)

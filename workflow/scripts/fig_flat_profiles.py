@@ -1,0 +1,9 @@
+"""Shim: Figure 4, velocity profiles on the flat plane (analysis.figures.make_figure4)."""
+import sys; sys.path.insert(0, snakemake.scriptdir)  # noqa: E702,F821
+from _log import logged  # noqa: E402
+
+from analysis.figures import make_figure4  # noqa: E402
+
+sm = snakemake  # noqa: F821
+with logged(sm):
+    make_figure4(sm.input.com[0], sm.input.profiles[0], sm.input.rheology, sm.output.figure)
