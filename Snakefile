@@ -20,9 +20,11 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/packing.smk"
 include: "workflow/rules/flow.smk"
 include: "workflow/rules/postprocess.smk"
+include: "workflow/rules/field.smk"
 
 
 rule all:
     default_target: True
     input:
         all_case_outputs(),
+        FIELD_TARGETS,

@@ -276,6 +276,11 @@ def flat_profiles(com, prof, attrs, rh: theory.Rheology, times_rel, n_nodes=200)
     fs = theory.solve_flat(v0, h, d, rh, g, n_nodes=n_nodes, t_eval=np.maximum(t_rel, 0.0))
     ytop = ex["y_top"]
     y_dem = h * (np.asarray(prof["y"], float) - ytop) / (h - ytop)
-    return {"t_rel": t_rel, "index": idx, "y_dem": y_dem, "v_dem": np.asarray(prof["vx"], float)[idx],
+    # bins with little material (above the surface, partly filled top bin) are masked (NaN)
+    nu = np.asarray(prof["solid_fraction"], float)[idx]
+    ref = np.nanmedian(np.asarray(prof["solid_fraction"], float)[ex["index"]][
+        np.asarray(prof["solid_fraction"], float)[ex["index"]] > 0])
+    v_dem = np.where(nu >= 0.5 * ref, np.asarray(prof["vx"], float)[idx], np.nan)
+    return {"t_rel": t_rel, "index": idx, "y_dem": y_dem, "v_dem": v_dem,
             "y_th": y_th, "v_eq16": v16, "y_solver": fs.y, "v_solver": fs.v.T, "exit_time": t0,
             "t_switch": meas["t_switch"], "solver_t_stop": fs.t_stop}

@@ -37,11 +37,12 @@ def provenance(attrs_list) -> str:
             f"seed {uniq('seed')}, LAMMPS {uniq('lammps_version')}")
 
 
-def _footer(fig, text, rh=None, width=110):
+def _footer(fig, text, rh=None, width=None):
     import textwrap
 
     if rh is not None:
         text += f"\ntheory: mu0 = {rh.mu0:.3f}, beta = {rh.beta:.3f}, nu = {rh.nu:.3f}"
+    width = width or int(17 * fig.get_figwidth())
     text = "\n".join(textwrap.fill(line, width) for line in text.split("\n"))
     fig.text(0.01, 0.005, text, fontsize=6.5, va="bottom", ha="left", color="0.35")
 
