@@ -21,6 +21,7 @@ include: "workflow/rules/packing.smk"
 include: "workflow/rules/flow.smk"
 include: "workflow/rules/postprocess.smk"
 include: "workflow/rules/field.smk"
+include: "workflow/rules/science.smk"
 
 
 rule all:
@@ -28,3 +29,4 @@ rule all:
     input:
         all_case_outputs(),
         FIELD_TARGETS,
+        science_outputs(),

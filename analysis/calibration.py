@@ -146,6 +146,7 @@ class SteadyCase:
     nu_err: float
     v_com_final: float
     attrs: dict = field(default_factory=dict, repr=False)
+    options: dict = field(default_factory=dict, repr=False)
 
     def summary(self) -> dict:
         return {"case": self.case, "theta": self.theta, "h": self.h, "h_d": self.h_d,
@@ -210,6 +211,8 @@ def measure_case(com, profiles, attrs, n_top=N_TOP_D, n_base=N_BASE_D, window=WI
         t_start=float(t0), n_snapshots=int(ns), y=y, v=v, nu=nu, gamma_dot=gd, N=N, tau=tau, I=I, mu=mu,
         bulk=bulk, y_top=y_top, I_mean=float(np.mean(Ik)), I_err=I_err, nu_mean=float(np.mean(nk)),
         nu_err=nu_err, v_com_final=float(np.mean(np.asarray(com["v_com"])[sel])), attrs=dict(attrs),
+        options={"n_top_d": float(n_top), "n_base_d": float(n_base), "window_bins": int(window),
+                 "steady_tol": float(tol), "min_snapshots": int(min_snapshots)},
     )
 
 
@@ -360,8 +363,9 @@ def calibrate(cases: list[SteadyCase], tol_linear=0.01) -> Calibration:
     sat = fit_saturating(Ib, mub)
     rng = linear_range(lin, sat, tol=tol_linear)
     a = cases[0].attrs
-    settings = {"n_top_d": N_TOP_D, "n_base_d": N_BASE_D, "window_bins": WINDOW_BINS,
-                "steady_tol": STEADY_TOL, "min_snapshots": MIN_SNAPSHOTS, "linear_tol_mu": tol_linear,
+    opts = cases[0].options or {"n_top_d": N_TOP_D, "n_base_d": N_BASE_D, "window_bins": WINDOW_BINS,
+                                "steady_tol": STEADY_TOL, "min_snapshots": MIN_SNAPSHOTS}
+    settings = {**opts, "linear_tol_mu": tol_linear,
                 "I_range_data": [float(np.nanmin(Ib)), float(np.nanmax(Ib))],
                 "scene": str(a.get("scene", "")), "fidelity": str(a.get("fidelity", "")),
                 "E": float(a["E"]) if "E" in a else None, "dt_factor": float(a["dt_factor"]) if "dt_factor" in a else None,

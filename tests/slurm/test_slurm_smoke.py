@@ -82,7 +82,7 @@ def test_cluster_is_up(cluster, slurm_timings):
     slurm_timings["sbatch round trip"] = time.monotonic() - t0
 
 
-LAUNCHERS = {"mpirun": "mpirun", "srun": "srun --mpi=pmi2"}
+LAUNCHERS = {"mpirun": "mpirun", "srun": "srun --mpi=pmi2 --kill-on-bad-exit=1"}
 
 SNAKEFILE = '''\
 localrules: all, write_input, summarize
@@ -102,9 +102,12 @@ rule lammps_mpirun:        # MPICH's hydra mpirun inside the allocation
            "{resources.mpi} -n {resources.tasks} lmp -in {input} -log {output} -nocite"
 
 rule lammps_srun:          # srun + Slurm's PMI2 plugin talking to MPICH
+    # ~4% of launches die in MPI_Init ("Message truncated", see FINDINGS.md);
+    # --kill-on-bad-exit ends the step at once instead of leaving the other
+    # rank spinning until the time limit, and the profile's retries resubmit.
     input: "in.test"
     output: "srun/log.lammps"
-    resources: tasks=2, mpi="srun --mpi=pmi2", mem_mb=1000, runtime=10
+    resources: tasks=2, mpi="srun --mpi=pmi2 --kill-on-bad-exit=1", mem_mb=1000, runtime=10
     shell: "{resources.mpi} -n {resources.tasks} lmp -in {input} -log {output} -nocite"
 
 rule where:                # plain remote rule: jobstep wraps it in `srun -n1`
@@ -123,6 +126,7 @@ executor: slurm
 jobs: 4
 latency-wait: 10
 printshellcmds: true
+retries: 2
 # the plugin defaults to sacct whenever the binary exists; with
 # AccountingStorageType=accounting_storage/none sacct answers
 # "Slurm accounting storage is disabled", so ask squeue instead
@@ -181,13 +185,15 @@ def test_snakemake_slurm_executor_mpi(cluster, tmp_path, slurm_timings):
 
     # every remote rule really went through sbatch (jobs named by the run uuid)
     jobs = cluster.run("squeue", "-h", "--states=all", "-o", "%i|%j|%T|%k").stdout
-    rows = [r.split("|") for r in jobs.split()]
-    comments = {r[3]: r[2] for r in rows if r[3].startswith("rule_")}
-    assert comments == {
+    rows = sorted((int(r[0]), r[3], r[2]) for r in (x.split("|") for x in jobs.split())
+                  if r[3].startswith("rule_"))
+    final = {rule: state for _, rule, state in rows}  # last attempt wins
+    assert final == {
         "rule_lammps_mpirun": "COMPLETED",
         "rule_lammps_srun": "COMPLETED",
         "rule_where": "COMPLETED",
     }, (jobs, report)
+    failed = [f"{rule}={state}" for _, rule, state in rows if state != "COMPLETED"]
 
     for launcher in LAUNCHERS:
         log = (root / launcher / "log.lammps").read_text()
@@ -203,5 +209,7 @@ def test_snakemake_slurm_executor_mpi(cluster, tmp_path, slurm_timings):
     summary = (root / "summary.txt").read_text()
     assert summary.count("2 by 1 by 1 MPI processor grid") == 2, summary
 
-    slurm_timings["snakemake run (3 slurm jobs)"] = wall
-    slurm_timings["  per slurm job (mean)"] = wall / 3
+    slurm_timings["snakemake run (3 rules)"] = wall
+    slurm_timings["  slurm jobs submitted"] = f"{len(rows)}" + (
+        f" (retried after: {', '.join(failed)})" if failed else "")
+    slurm_timings["  per slurm job (mean)"] = wall / len(rows)

@@ -1,78 +1,20 @@
 # Science: calibration of mu(I) from the steady scene and Figures 3-5 of the paper
 # (DEM against theory).  Every target is asked for only when the scenes it needs are
-# in the config: `science_outputs()` lists them (the lead adds it to `rule all`).
-# Uses CASES and case_outputs() from common.smk.
+# in the config: `science_outputs()` lists them (add it to `rule all`).  Which case
+# feeds which figure: analysis.figures.select_cases (uses CASES from common.smk).
+from analysis.figures import case_paths, provenance_of, science_targets, select_cases
 
-SCIENCE_LOGS = "logs/science"
-
-
-def scene_cases(scene):
-    """Cases of one scene, in config order (empty if the scene is not configured)."""
-    return [c for (s, _), c in CASES.items() if s == scene]
-
-
-def _com(cases):
-    return [f"results/{c.scene}/{c.name}/com.h5" for c in cases]
-
-
-def _profiles(cases):
-    return [f"results/{c.scene}/{c.name}/profiles.h5" for c in cases]
-
-
-def steady_cases():
-    """Steady cases that write depth profiles (needed for the calibration)."""
-    return [c for c in scene_cases("steady") if f"results/{c.scene}/{c.name}/profiles.h5" in case_outputs(c)]
-
-
-def runout_cases():
-    """Every slope+flat case with a slope length (runout and deceleration scenes): Figure 5 points."""
-    return [c for scene in ("runout", "deceleration") for c in scene_cases(scene) if c.has_flat and c.H_com is not None]
-
-
-def deceleration_case():
-    """The thickest deceleration case with profiles (Figure 4), or None."""
-    cases = [c for c in scene_cases("deceleration")
-             if c.has_flat and f"results/{c.scene}/{c.name}/profiles.h5" in case_outputs(c)]
-    return max(cases, key=lambda c: (c.h_d, c.H_com or 0.0)) if cases else None
-
-
-def provenance_of(cases):
-    """Which config produced a figure, for its report caption (a params entry)."""
-    parts = []
-    for scene in dict.fromkeys(c.scene for c in cases):
-        cs = [c for c in cases if c.scene == scene]
-        fids = {c.fidelity: c.numerics for c in cs}
-        fid = "; ".join(
-            f"fidelity '{name}' (E = {num.get('E', 'default')} Pa, dt_factor {num.get('dt_factor', 'default')})"
-            for name, num in fids.items()
-        )
-        parts.append(f"scene '{scene}' [{', '.join(c.name for c in cs)}], {fid}")
-    return "; ".join(parts) or "no cases"
-
-
-def science_outputs():
-    """Figure and table paths for the scenes present (all need the steady calibration)."""
-    steady = steady_cases()
-    if len({c.theta for c in steady}) < 2:
-        return []
-    out = ["results/calibration/rheology.json", "results/figures/mu_of_I.png"]
-    if scene_cases("acceleration"):
-        out += ["results/figures/fig3_com_velocity.png", "results/tables/fig3_errors.csv",
-                "results/tables/fig3_errors.md"]
-    if deceleration_case() is not None:
-        out += ["results/figures/fig4_flat_profiles.png"]
-    if runout_cases():
-        out += ["results/figures/fig5_flat_distance.png", "results/tables/fig5_runout.csv",
-                "results/tables/fig5_runout.md"]
-    return out
+SCIENCE = select_cases(CASES.values())
+SCIENCE_DEC = [SCIENCE["deceleration"]] if SCIENCE["deceleration"] is not None else []
+science_outputs = lambda: science_targets(SCIENCE)  # noqa: E731
 
 
 rule calibrate:
     input:
-        com=lambda wc: _com(steady_cases()),
-        profiles=lambda wc: _profiles(steady_cases()),
+        com=case_paths(SCIENCE["steady"], "com.h5"),
+        profiles=case_paths(SCIENCE["steady"], "profiles.h5"),
     params:
-        provenance=lambda wc: provenance_of(steady_cases()),
+        provenance=provenance_of(SCIENCE["steady"]),
     output:
         rheology="results/calibration/rheology.json",
         table="results/tables/calibration_cases.csv",
@@ -80,7 +22,7 @@ rule calibrate:
     conda:
         "../envs/longrunout.yaml"
     log:
-        f"{SCIENCE_LOGS}/calibrate.log",
+        "logs/science/calibrate.log",
     localrule: True
     script:
         "../scripts/calibrate.py"
@@ -88,10 +30,10 @@ rule calibrate:
 
 rule fig3:
     input:
-        com=lambda wc: _com(scene_cases("acceleration")),
+        com=case_paths(SCIENCE["acceleration"], "com.h5"),
         rheology="results/calibration/rheology.json",
     params:
-        provenance=lambda wc: provenance_of(scene_cases("acceleration") + steady_cases()),
+        provenance=provenance_of(SCIENCE["acceleration"] + SCIENCE["steady"]),
     output:
         figure=report("results/figures/fig3_com_velocity.png", caption="../report/fig3.rst", category="Figure 3"),
         csv="results/tables/fig3_errors.csv",
@@ -99,7 +41,7 @@ rule fig3:
     conda:
         "../envs/longrunout.yaml"
     log:
-        f"{SCIENCE_LOGS}/fig3.log",
+        "logs/science/fig3.log",
     localrule: True
     script:
         "../scripts/fig_com_velocity.py"
@@ -107,17 +49,17 @@ rule fig3:
 
 rule fig4:
     input:
-        com=lambda wc: _com([deceleration_case()]),
-        profiles=lambda wc: _profiles([deceleration_case()]),
+        com=case_paths(SCIENCE_DEC, "com.h5"),
+        profiles=case_paths(SCIENCE_DEC, "profiles.h5"),
         rheology="results/calibration/rheology.json",
     params:
-        provenance=lambda wc: provenance_of([deceleration_case()] + steady_cases()),
+        provenance=provenance_of(SCIENCE_DEC + SCIENCE["steady"]),
     output:
         figure=report("results/figures/fig4_flat_profiles.png", caption="../report/fig4.rst", category="Figure 4"),
     conda:
         "../envs/longrunout.yaml"
     log:
-        f"{SCIENCE_LOGS}/fig4.log",
+        "logs/science/fig4.log",
     localrule: True
     script:
         "../scripts/fig_flat_profiles.py"
@@ -125,10 +67,10 @@ rule fig4:
 
 rule fig5:
     input:
-        com=lambda wc: _com(runout_cases()),
+        com=case_paths(SCIENCE["runout"], "com.h5"),
         rheology="results/calibration/rheology.json",
     params:
-        provenance=lambda wc: provenance_of(runout_cases() + steady_cases()),
+        provenance=provenance_of(SCIENCE["runout"] + SCIENCE["steady"]),
     output:
         figure=report("results/figures/fig5_flat_distance.png", caption="../report/fig5.rst", category="Figure 5"),
         csv="results/tables/fig5_runout.csv",
@@ -136,7 +78,7 @@ rule fig5:
     conda:
         "../envs/longrunout.yaml"
     log:
-        f"{SCIENCE_LOGS}/fig5.log",
+        "logs/science/fig5.log",
     localrule: True
     script:
         "../scripts/fig_flat_distance.py"
