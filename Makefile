@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CORES  ?= 2
 
-.PHONY: venv run test lint bench clean
+.PHONY: venv run test lint bench clean docs-figures
 
 venv: $(STAMP)
 
@@ -24,6 +24,10 @@ test: venv
 
 lint: venv
 	$(BIN)/snakemake --lint
+
+# Copy the figures of the last run into docs/ (shown in the README).
+docs-figures:
+	mkdir -p docs/figures && cp results/figures/*.png docs/figures/
 
 clean:
 	rm -rf results logs benchmarks .snakemake

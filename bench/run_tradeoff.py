@@ -25,9 +25,6 @@ def settings() -> dict[str, dict]:
     s = {"reference": dict(REF)}
     # one knob at a time (from the reference) ...
     s["dt5"] = {**REF, "dt_factor": 5}
-    s["dt20"] = {**REF, "dt_factor": 20}
-    s["E3.3e9"] = {"E": 3.3e9, "dt_factor": 1}
-    s["hertz_history"] = {**REF, "pair_style": "gran/hertz/history"}
     # ... and combined (cheap side)
     for E in (1.31e10, 3.3e9, 1.31e9, 6.5e8):
         for dt in (10, 20, 40):
@@ -46,7 +43,7 @@ def settings() -> dict[str, dict]:
 
 GROUPS = {
     "ref": ["reference"],
-    "knobs": ["dt20", "dt5", "E3.3e9", "hertz_history"],
+    "knobs": ["dt5"],
     "combos": [n for n in settings() if n.startswith("E") and "_dt" in n and "_w" not in n
                and "com0" not in n and "dumps" not in n],
     "io": ["E1.31e9_dt20_com0.01", "E1.31e9_dt20_dumps"],

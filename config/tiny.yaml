@@ -1,12 +1,13 @@
-# The tiny scene: a few hundred soft grains, seconds of CPU.  Used by the tests
-# and CI; run it with:  snakemake -j2 --configfile config/tiny.yaml
+# The tiny scenes: a few hundred soft grains, seconds of CPU each.  Used by the
+# tests and CI (every rule, figures included, runs on them); run them with:
+#   snakemake -j2 --configfile config/tiny.yaml
 fidelities:
   tiny:
     E: 1.31e+9         # 10x softer than the paper
-    dt_factor: 10      # 10x the paper's step, still ~1/3 of the Rayleigh step
+    dt_factor: 10      # 10x the paper's step, still well below the Rayleigh step
     max_overlap_d: 0.05
 scenes:
-  tiny:
+  deceleration:
     description: "12 d thick, 16 d wide layer down a 24 deg slope, then on the flat plane"
     fidelity: tiny
     stages: slope+flat
@@ -24,3 +25,25 @@ scenes:
       profiles_every_s: 0.1
       dumps_every_s: 0.1
       overlap_checks: 10
+  acceleration:
+    description: "the same layer on the slope for a fixed time"
+    fidelity: tiny
+    stages: slope
+    slope_stop: duration
+    duration_s: 3
+    h_d: [12]
+    theta: [24]
+    width_d: [16]
+    outputs: {com_every_s: 0.05}
+  steady:
+    description: "steady flows at two angles, for the calibration rule"
+    fidelity: tiny
+    stages: slope
+    slope_stop: steady
+    steady_window_s: 1.0
+    steady_tol: 0.05
+    duration_s: 8
+    h_d: [12]
+    theta: [23, 25]
+    width_d: [16]
+    outputs: {com_every_s: 0.05, profiles_every_s: 0.25}

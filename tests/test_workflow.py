@@ -14,7 +14,7 @@ from snake_helpers import TINY, run_snakemake
 
 pytestmark = pytest.mark.workflow
 
-CASE = "results/tiny/h12"
+CASE = "results/deceleration/h12"
 
 
 def test_outputs_follow_the_contract(tiny_run):
@@ -70,7 +70,7 @@ def test_flat_stage_dissipates_and_ends_at_rest(tiny_run):
     assert np.all(np.diff(ke) <= 0.02 * ke[0])
     info = read_log(tiny_run / CASE / "lammps" / "log.lammps")
     config = yaml.safe_load(TINY.read_text())
-    assert abs(marker(info, "flat_end")["v_com"]) < config["scenes"]["tiny"]["v_stop"]
+    assert abs(marker(info, "flat_end")["v_com"]) < config["scenes"]["deceleration"]["v_stop"]
 
 
 def test_dump_profiles_agree_with_in_situ(tiny_run):
@@ -126,7 +126,7 @@ def test_failed_lammps_run_fails_its_rule_and_leaves_nothing(tmp_path, tiny_conf
 
 def test_bad_config_is_refused_before_anything_runs(tmp_path, tiny_config_dict):
     config = tiny_config_dict
-    config["scenes"]["tiny"]["theta"] = [24, "steep"]
+    config["scenes"]["deceleration"]["theta"] = [24, "steep"]
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(config))
     proc = run_snakemake(tmp_path, "--configfile", str(path), "-j2", check=False)
@@ -139,3 +139,19 @@ def test_bad_config_is_refused_before_anything_runs(tmp_path, tiny_config_dict):
 def test_lint_passes(tmp_path):
     proc = run_snakemake(tmp_path, "--configfile", str(TINY), "--lint", check=False)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_figure_rules_run_on_the_tiny_scenes(tiny_run):
+    for name in ("mu_of_I", "fig3_com_velocity", "fig4_flat_profiles", "fig5_flat_distance",
+                 "fig6_runout_vs_volume", "fig7_heim_ratio_vs_volume"):
+        path = tiny_run / "results" / "figures" / f"{name}.png"
+        assert path.stat().st_size > 10_000, name
+    rheology = json.loads((tiny_run / "results/calibration/rheology.json").read_text())
+    assert {"mu0", "beta", "nu", "mu0_err", "beta_err", "nu_err"} <= set(rheology)
+    assert 0 < rheology["mu0"] < np.tan(np.radians(23))  # below the gentlest steady slope
+
+
+def test_report_holds_the_figures(tiny_run):
+    run_snakemake(tiny_run, "--configfile", str(TINY), "--report", "report.html")
+    html = (tiny_run / "report.html").read_text(errors="replace")
+    assert "Figure 3" in html and "Figure 6" in html
