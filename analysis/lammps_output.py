@@ -69,6 +69,7 @@ def read_ave_chunk(path) -> tuple[np.ndarray, list[str], np.ndarray]:
 _LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 _VERSION = re.compile(r"^LAMMPS \((.+)\)")
 _GRID = re.compile(r"(\d+) by (\d+) by (\d+) MPI processor grid")
+_TASKS = re.compile(r"with (\d+) MPI tasks x (\d+) OpenMP threads")
 
 
 def read_log(path) -> dict:
@@ -81,7 +82,7 @@ def read_log(path) -> dict:
             info["version"] = info["version"] or m.group(1)
         elif m := _LOOP.match(line):
             info["loop_s"] += float(m.group(1))
-            info["ranks"] = int(m.group(2))
+            info["ranks"] = info["ranks"] or int(m.group(2))
             info["steps"] += int(m.group(3))
             info["atoms"] = int(m.group(4))
         elif line.startswith("ERROR") or "LONGRUNOUT ERROR" in line:
@@ -90,6 +91,8 @@ def read_log(path) -> dict:
             info["markers"].append(line.strip())
         if m := _GRID.search(line):
             info["grid"] = tuple(int(g) for g in m.groups())
+        if m := _TASKS.search(line):  # "Loop time ... on N procs" counts MPI x OpenMP
+            info["ranks"], info["omp_threads"] = int(m.group(1)), int(m.group(2))
     return info
 
 

@@ -77,7 +77,10 @@ def run_deck(
             cmd = [lmp]
         cmd += ["-in", deck_name, "-log", "log.lammps", "-echo", "none"]
         start = time.monotonic()
-        proc = subprocess.run(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        # One OpenMP thread per rank: snakemake exports OMP_NUM_THREADS = threads,
+        # and OpenMP threads gave nothing here (pair granular has no /omp style).
+        env = {**os.environ, "OMP_NUM_THREADS": "1"}
+        proc = subprocess.run(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
         wall = time.monotonic() - start
         if log_stream is not None:
             log_stream.write(f"$ {' '.join(cmd)}   (in {work})\n")

@@ -1,7 +1,8 @@
 #!/usr/bin/env python
 """Run time against error: run every setting of the trade-off benchmark (cached).
 
-    .venv/bin/python bench/run_tradeoff.py [group ...]     # groups: ref runout knobs combos ranks io all
+    .venv/bin/python bench/run_tradeoff.py [group ...]
+    # groups: ref knobs combos extra runout_scatter io width ranks2 (default: all, in that order)
 
 Reference = paper fidelity (E = 1.31e10 Pa, dt_factor 1, granular pair style,
 skin 0.3 d) for a 24 d thick, 48 d wide layer on a 20 deg slope, 8 s of flow,
@@ -29,6 +30,10 @@ def settings() -> dict[str, dict]:
     for E in (1.31e10, 3.3e9, 1.31e9, 6.5e8):
         for dt in (10, 20, 40):
             s[f"E{E:.3g}_dt{dt}"] = {"E": E, "dt_factor": dt}
+    for dt in (60, 80, 120):
+        s[f"E1.31e+10_dt{dt}"] = {"E": 1.31e10, "dt_factor": dt}
+    s["E1.31e+10_dt40_hh"] = {"E": 1.31e10, "dt_factor": 40, "pair_style": "gran/hertz/history"}
+    s["E1.31e+10_dt40_2ranks"] = {"E": 1.31e10, "dt_factor": 40, "ranks": 2}
     for E in (3.3e9, 1.31e9):
         s[f"E{E:.3g}_dt20_hh"] = {"E": E, "dt_factor": 20, "pair_style": "gran/hertz/history"}
         s[f"E{E:.3g}_dt20_hh_skin0.1"] = {"E": E, "dt_factor": 20, "pair_style": "gran/hertz/history", "skin_d": 0.1}
@@ -47,12 +52,22 @@ GROUPS = {
     "combos": [n for n in settings() if n.startswith("E") and "_dt" in n and "_w" not in n
                and "com0" not in n and "dumps" not in n],
     "io": ["E1.31e9_dt20_com0.01", "E1.31e9_dt20_dumps"],
+    "extra": ["E1.31e+10_dt60", "E1.31e+10_dt80", "E1.31e+10_dt120", "E1.31e+10_dt40_hh"],
+    "ranks2": ["E1.31e+10_dt40_2ranks"],
     "width": ["E1.31e9_dt20_w24", "E1.31e9_dt20_w96", "E1.31e9_dt20_hh_w24"],
 }
 
 
 def runout_spec(overrides: dict) -> dict:
     return {**overrides, "kind": "runout", "H_com": 1.0, "seed": 1, "profiles_every_s": None, "duration_s": 20.0}
+
+
+def runout_seeds(name: str, seeds=SEEDS) -> None:
+    """Runout of several seeds: the seed scatter of L_COM (single-seed runout errors are noisy)."""
+    spec = settings()[name]
+    for seed in seeds:
+        r = b.run_spec({**runout_spec(spec), "seed": seed})
+        _report(name + " runout", seed, r)
 
 
 def run_setting(name: str, seeds=SEEDS, runout=True) -> None:
@@ -76,15 +91,18 @@ def _report(name, seed, r):
 def main(argv):
     groups = argv or ["all"]
     if groups == ["all"]:
-        groups = ["ref", "knobs", "combos", "io", "width"]
+        groups = ["ref", "knobs", "combos", "extra", "runout_scatter", "io", "width", "ranks2"]
     done = set()
+    if "runout_scatter" in groups:
+        groups.remove("runout_scatter")
+        runout_seeds("E1.31e+10_dt40")
     for g in groups:
         names = GROUPS.get(g, [g])
         for name in names:
             if name in done:
                 continue
             done.add(name)
-            run_setting(name, runout=g in ("ref", "knobs", "combos"))
+            run_setting(name, runout=g in ("ref", "knobs", "combos", "extra"))
 
 
 if __name__ == "__main__":

@@ -4,7 +4,7 @@
     .venv/bin/python bench/scaling.py            # runs (cached) + bench/results/scaling.csv + fit
     .venv/bin/python bench/scaling.py --ranks    # also 1 vs 2 ranks vs 2 jobs in parallel (2 processes!)
 
-Cheap fidelity (E = 1.31e9 Pa, dt_factor 20), 20 deg slope, 4 s of flow.  The
+Proposed default fidelity (E = 1.31e10 Pa, dt_factor 40), 20 deg slope, 4 s of flow.  The
 fit: cpu_flow = c_as * atoms * steps, atoms = a_hw * h_d * W_d + a_w * W_d,
 steps = duration / dt (the constants go to analysis/stability.py).
 """
@@ -20,7 +20,7 @@ import numpy as np
 
 import lro_bench as b
 
-BASE = {"E": 1.31e9, "dt_factor": 20, "duration_s": 4.0, "theta": 20.0, "profiles_every_s": None}
+BASE = {"E": 1.31e10, "dt_factor": 40, "duration_s": 4.0, "theta": 20.0, "profiles_every_s": None}
 GRID = [(12, 48), (24, 24), (24, 48), (24, 96), (48, 48), (48, 24), (12, 96)]
 
 

@@ -43,7 +43,8 @@ OUT = b.WORK / "stability"
 RECORDS = b.RESULTS / "stability_runs"
 E_VALUES = (1.31e8, 1.31e9, 1.31e10)
 H_VALUES = (6, 24, 48)
-DT_VALUES = (10, 20, 30, 45, 60, 90, 120)
+DT_VALUES = (5, 10, 20, 30, 45, 60, 90, 120, 180, 240)
+SMALL_DT_ONLY_BELOW_E = 2e8  # dt_factor 5 is run only for the softest E (it settles slowly)
 WIDTH_D = 16
 THETA = 24.0
 SETTLE_S = 8.0  # settle at most this long after the fall time
@@ -203,6 +204,8 @@ def scan() -> list[dict]:
         for E in E_VALUES:
             blown = False
             for dt in DT_VALUES:
+                if dt < 10 and E > SMALL_DT_ONLY_BELOW_E:
+                    continue
                 if blown:
                     rows.append({"E": E, "dt_factor": dt, "h_d": h, "width_d": WIDTH_D, "skipped": True,
                                  "cpu_s": 0.0})
@@ -231,7 +234,38 @@ def write_outputs(rows: list[dict]) -> None:
         w.writeheader()
         for r in out:
             w.writerow({k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items() if k in cols})
+    _boundary(out)
     _plot(out)
+
+
+TIME_STEP_CRITERIA = ("lost_atoms", "nan", "flat_ke", "settle")
+
+
+def _boundary(rows) -> list[dict]:
+    """Per (E, h): largest dt_factor passing the time-step criteria, first failure of each criterion."""
+    import csv
+
+    table = []
+    for h in sorted({r["h_d"] for r in rows}):
+        for E in sorted({r["E"] for r in rows}):
+            cell = sorted((r for r in rows if r["h_d"] == h and r["E"] == E and not str(r["verdict"]).startswith("skipped")),
+                          key=lambda r: r["dt_factor"])
+            if not cell:
+                continue
+            entry = {"E": E, "h_d": h, "pi_load": 2500 * 9.81 * h * 0.1 / E}
+            ok = [r["dt_factor"] for r in cell if not any(r[c] for c in TIME_STEP_CRITERIA)]
+            bad = [r["dt_factor"] for r in cell if any(r[c] for c in TIME_STEP_CRITERIA)]
+            entry["largest_stable_dt"] = max((dt for dt in ok if not bad or dt < min(bad)), default=None)
+            entry["smallest_unstable_dt"] = min(bad, default=None)
+            for c in (*TIME_STEP_CRITERIA, "overlap"):
+                entry[f"first_fail_{c}"] = next((r["dt_factor"] for r in cell if r[c]), None)
+            entry["max_overlap_d_stable"] = max((r["max_overlap_d"] for r in cell if r["dt_factor"] in ok), default=None)
+            table.append(entry)
+    with open(b.RESULTS / "stability_boundary.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(table[0]))
+        w.writeheader()
+        w.writerows(table)
+    return table
 
 
 def _plot(rows):
@@ -286,6 +320,8 @@ if __name__ == "__main__":
             for E in E_VALUES:
                 blown = False
                 for dt in DT_VALUES:
+                    if dt < 10 and E > SMALL_DT_ONLY_BELOW_E:
+                        continue
                     match = [r for r in recs if r["E"] == E and r["dt_factor"] == dt and r["h_d"] == h]
                     if match and not blown:
                         rows.append(match[0])

@@ -53,6 +53,12 @@ def _profile_at(r: dict, t: float) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(p["y"]), np.asarray(p["vx"])[i]
 
 
+def _profile_on(r: dict, t: float, depth: np.ndarray) -> np.ndarray:
+    """Velocity profile of ``r`` at time ``t`` interpolated on the depths ``depth`` (ascending)."""
+    y, vx = _profile_at(r, t)
+    return np.interp(depth, y, vx)
+
+
 def runout_length(r: dict) -> float:
     stage = np.asarray(r["com"]["stage"])
     x = np.asarray(r["com"]["x_com"])
@@ -68,7 +74,8 @@ def main():
     y_ref, _ = _profile_at(ref_accel[0], T_END)
     h = ref_accel[0]["settle"]["h"]
     inside = (y_ref > 0) & (y_ref < h)
-    ref_prof = np.mean([_profile_at(r, T_END)[1] for r in ref_accel], axis=0)[inside]
+    depth = y_ref[inside]
+    ref_prof = np.mean([_profile_on(r, T_END, depth) for r in ref_accel], axis=0)
     ref_L = runout_length(ref_runout) if ref_runout else np.nan
 
     rows = []
@@ -81,12 +88,8 @@ def main():
         mean = v.mean(axis=0)
         err_v = float(np.linalg.norm(mean - ref_mean) / np.linalg.norm(ref_mean))
         scatter = float(np.linalg.norm(v.std(axis=0, ddof=1)) / np.linalg.norm(mean)) if len(v) > 1 else np.nan
-        if all("profiles" in r for r in accel) and s["width_d"] == 48:
-            prof = np.mean([_profile_at(r, T_END)[1] for r in accel], axis=0)[inside]
-            err_p = float(np.linalg.norm(prof - ref_prof) / np.linalg.norm(ref_prof))
-        elif all("profiles" in r for r in accel):
-            y, _ = _profile_at(accel[0], T_END)
-            prof = np.mean([np.interp(y_ref[inside], y, _profile_at(r, T_END)[1]) for r in accel], axis=0)
+        if all("profiles" in r for r in accel):
+            prof = np.mean([_profile_on(r, T_END, depth) for r in accel], axis=0)
             err_p = float(np.linalg.norm(prof - ref_prof) / np.linalg.norm(ref_prof))
         else:
             err_p = np.nan

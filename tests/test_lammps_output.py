@@ -55,6 +55,7 @@ def test_log_facts(tmp_path):
     log.write_text(
         "LAMMPS (22 Jul 2025 - Update 4)\n  2 by 1 by 1 MPI processor grid\n"
         "Loop time of 1.5 on 2 procs for 1000 steps with 300 atoms\n"
+        "99.0% CPU use with 2 MPI tasks x 1 OpenMP threads\n"
         "LONGRUNOUT slope_end time 1.25 x_com 0.5 v_com 1.0\n"
         "Loop time of 0.5 on 2 procs for 200 steps with 300 atoms\n"
     )

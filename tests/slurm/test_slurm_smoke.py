@@ -35,34 +35,6 @@ VENV_BIN = Path(sys.executable).parent
 SNAKEMAKE = VENV_BIN / "snakemake"
 
 
-@pytest.fixture(scope="module")
-def slurm_installed(slurm_timings):
-    if os.environ.get("LONGRUNOUT_SKIP_SLURM") == "1":
-        pytest.skip("LONGRUNOUT_SKIP_SLURM=1 is set")
-    if os.geteuid() != 0:
-        pytest.skip("needs root: slurmctld/slurmd run as SlurmUser=root")
-    res = slurm_cluster.ensure_slurm_installed()
-    if not res.ok:
-        if shutil.which("apt-get") is None:
-            pytest.skip(f"SLURM not installable here: {res.reason}")
-        pytest.fail(f"installing SLURM failed: {res.reason}")
-    slurm_timings["apt install"] = (
-        res.seconds if res.installed_now else "skipped (already installed)"
-    )
-    slurm_timings["slurm version"] = slurm_cluster.slurm_version()
-    return res
-
-
-@pytest.fixture(scope="module")
-def cluster(slurm_installed, slurm_timings):
-    workdir = tempfile.mkdtemp(prefix="slurm-cluster-", dir="/tmp")
-    with slurm_cluster.one_node_cluster(workdir, cpus=2, timeout_s=60) as c:
-        slurm_timings["cluster start-up"] = c.startup_seconds
-        yield c
-    # one_node_cluster removed the workdir and killed what it started
-    assert not Path(workdir).exists()
-
-
 def test_cluster_is_up(cluster, slurm_timings):
     out = cluster.run("sinfo", "-h", "-o", "%P %a %D %t %N").stdout.split()
     assert out[:4] == [f"{cluster.partition}*", "up", "1", "idle"], out

@@ -3,6 +3,7 @@ from pathlib import Path
 
 from snakemake.utils import validate
 
+from analysis.cost import runtime_minutes
 from analysis.scenes import cases_from_config, packings_from_cases
 
 

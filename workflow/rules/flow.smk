@@ -41,5 +41,7 @@ rule run_flow:
     resources:
         tasks=RANKS,
         mpi="mpirun",
+        runtime=lambda wc: runtime_minutes(case_of(wc), "flow", RANKS),
+        mem_mb=2000,
     script:
         "../scripts/run_flow.py"

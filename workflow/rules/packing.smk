@@ -43,5 +43,7 @@ rule settle:
     resources:
         tasks=RANKS,
         mpi="mpirun",
+        runtime=lambda wc: runtime_minutes(packing_of(wc), "settle", RANKS),
+        mem_mb=2000,
     script:
         "../scripts/settle.py"

@@ -1,0 +1,37 @@
+# Run the workflow on a SLURM cluster:
+#   pip install -e ".[slurm]"            (snakemake-executor-plugin-slurm)
+#   snakemake --profile profiles/slurm --configfile config/paper.yaml
+# Each LAMMPS run (rules settle and run_flow) becomes one SLURM job with
+# `ranks` MPI tasks (config key `ranks`, resources.tasks) and a runtime from the
+# cost model (analysis/cost.py); deck rendering, post-processing and figures
+# are local rules and never reach the queue.
+executor: slurm
+jobs: 50                      # jobs in the queue at once
+latency-wait: 30              # shared file systems may show outputs late
+retries: 1                    # resubmit a job once (rare MPI start-up failures)
+printshellcmds: true
+rerun-incomplete: true
+# Without slurmdbd (no accounting), sacct cannot report job states and the
+# plugin waits forever: query squeue instead (needs MinJobAge >= 3 x the
+# delay below; SLURM's default MinJobAge is 300 s).  With accounting,
+# delete this line and the plugin uses sacct.
+slurm-status-command: squeue
+slurm-init-seconds-before-status-checks: 20
+default-resources:
+  mem_mb: 2000
+  runtime: 30                 # minutes, for rules that do not compute their own
+  # slurm_account: "my_account"      # put your account here
+  # slurm_partition: "compute"       # and your partition (else the default one)
+# One CPU per MPI task: the rules ask for `threads: ranks` only so that a local
+# `-j2` does not oversubscribe the cores; on SLURM the ranks are the tasks.
+set-threads:
+  settle: 1
+  run_flow: 1
+set-resources:
+  # mpirun from the wheel's MPICH starts the ranks inside the allocation; it is
+  # the right launcher for single-node jobs.  For multi-node jobs use srun with
+  # the site's PMI, e.g. mpi: "srun --mpi=pmi2 --kill-on-bad-exit=1".
+  settle:
+    mpi: "mpirun"
+  run_flow:
+    mpi: "mpirun"
