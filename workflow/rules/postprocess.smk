@@ -14,6 +14,8 @@ rule com_series:
         "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/com_series.log",
+    benchmark:
+        "benchmarks/{scene}/{case}/com_series.tsv"
     localrule: True
     script:
         "../scripts/com_series.py"
@@ -32,6 +34,8 @@ rule depth_profiles:
         "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/depth_profiles.log",
+    benchmark:
+        "benchmarks/{scene}/{case}/depth_profiles.tsv"
     localrule: True
     script:
         "../scripts/depth_profiles.py"
@@ -50,6 +54,8 @@ rule dump_profiles:
         "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/dump_profiles.log",
+    benchmark:
+        "benchmarks/{scene}/{case}/dump_profiles.tsv"
     localrule: True
     script:
         "../scripts/dump_profiles.py"
