@@ -31,11 +31,16 @@ def open_dump(path, dt: float = 1.0):
         return mda.Universe(str(path), format="LAMMPSDUMP", additional_columns=["radius"], dt=dt)
 
 
-def frame_overlaps(xy: np.ndarray, radius: np.ndarray, width: float) -> np.ndarray:
-    """Overlaps [m] of every touching pair (periodic in x, width [m])."""
+def frame_overlaps(xy: np.ndarray, radius: np.ndarray, width: float, mask: np.ndarray | None = None) -> np.ndarray:
+    """Overlaps [m] of every touching pair (periodic in x, width [m]).
+
+    With ``mask``, only pairs with at least one grain in ``mask`` count.
+    """
     pts = np.column_stack([np.mod(xy[:, 0], width), xy[:, 1] - xy[:, 1].min()])
     tree = cKDTree(pts, boxsize=[width, 1e9])
     pairs = tree.query_pairs(r=2.0 * float(radius.max()), output_type="ndarray")
+    if mask is not None and pairs.size:
+        pairs = pairs[mask[pairs[:, 0]] | mask[pairs[:, 1]]]
     if pairs.size == 0:
         return np.empty(0)
     delta = pts[pairs[:, 0]] - pts[pairs[:, 1]]
@@ -51,39 +56,20 @@ def max_overlap(path, exclude_base_pairs: bool = True) -> dict:
     """
     u = open_dump(path)
     width = float(u.dimensions[0])
+    flow = u.atoms.types.astype(int) == TYPE_FLOW
     worst = {"max_overlap": 0.0, "mean_overlap": 0.0, "frame": -1, "step": -1, "frames": 0}
-    types = u.atoms.types.astype(int)
-    sel = types == TYPE_FLOW if exclude_base_pairs else np.ones_like(types, bool)
-    base = types == TYPE_BASE
     means = []
     for ts in u.trajectory:
         radius = np.asarray(ts.data["radius"], float)
         xy = u.atoms.positions[:, :2].astype(float)
-        ov_all = frame_overlaps(xy, radius, width)
-        # drop base-base pairs: recompute among flow grains + flow-base pairs only
-        if exclude_base_pairs and base.any():
-            ov_all = _flow_overlaps(xy, radius, width, sel)
+        overlaps = frame_overlaps(xy, radius, width, flow if exclude_base_pairs else None)
         worst["frames"] += 1
-        if ov_all.size:
-            means.append(float(ov_all.mean()))
-            if ov_all.max() > worst["max_overlap"]:
-                worst.update(max_overlap=float(ov_all.max()), frame=ts.frame, step=int(ts.data["step"]))
+        if overlaps.size:
+            means.append(float(overlaps.mean()))
+            if overlaps.max() > worst["max_overlap"]:
+                worst.update(max_overlap=float(overlaps.max()), frame=ts.frame, step=int(ts.data["step"]))
     worst["mean_overlap"] = float(np.mean(means)) if means else 0.0
     return worst
-
-
-def _flow_overlaps(xy, radius, width, flow_mask) -> np.ndarray:
-    """Overlaps of pairs with at least one flowing grain."""
-    pts = np.column_stack([np.mod(xy[:, 0], width), xy[:, 1] - xy[:, 1].min()])
-    tree = cKDTree(pts, boxsize=[width, 1e9])
-    pairs = tree.query_pairs(r=2.0 * float(radius.max()), output_type="ndarray")
-    if pairs.size == 0:
-        return np.empty(0)
-    pairs = pairs[flow_mask[pairs[:, 0]] | flow_mask[pairs[:, 1]]]
-    delta = pts[pairs[:, 0]] - pts[pairs[:, 1]]
-    delta[:, 0] -= width * np.round(delta[:, 0] / width)
-    overlap = radius[pairs[:, 0]] + radius[pairs[:, 1]] - np.hypot(delta[:, 0], delta[:, 1])
-    return overlap[overlap > 0]
 
 
 @dataclass(frozen=True)

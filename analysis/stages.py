@@ -6,7 +6,8 @@ flow:   settled.restart -> LAMMPS slope [-> flat] -> folder of raw in-situ outpu
 from __future__ import annotations
 
 import json
-import math
+import os
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -48,8 +49,6 @@ def settle(case: Case, deck, data, restart_out, dump_out, layer_out, ranks=1, mp
                  "steps": info["steps"], "deck_sha256": decks.deck_hash(deck_text)}
         publish(work, {"settled.restart": Path(restart_out), "settled.dump": Path(dump_out)})
     except BaseException:
-        import shutil
-
         shutil.rmtree(work, ignore_errors=True)
         raise
     write_json(layer_out, layer)
@@ -98,8 +97,6 @@ def run_flow(case: Case, deck, restart, out_dir, ranks=1, mpi="mpirun", log=None
         work.rename(staged)
         publish_dir(staged, out_dir)
     except BaseException:
-        import shutil
-
         shutil.rmtree(work, ignore_errors=True)
         raise
     return summary
@@ -107,9 +104,6 @@ def run_flow(case: Case, deck, restart, out_dir, ranks=1, mpi="mpirun", log=None
 
 def publish_dir(src: Path, dest: Path) -> None:
     """Replace folder ``dest`` by ``src`` (rename; the old one, if any, is removed first)."""
-    import os
-    import shutil
-
     if dest.exists():
         shutil.rmtree(dest)
     os.replace(src, dest)
