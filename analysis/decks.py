@@ -71,7 +71,7 @@ def _common(material: dict, numerics: dict) -> dict:
     d = material["d"]
     contact = contact_model(material, numerics["E"])
     return {
-        "contact": contact.lammps_params(d),
+        "contact": contact.lammps_params(d, pair_style=numerics.get("pair_style", "granular")),
         "rho_p": material["rho_p"],
         "g": material["g"],
         "dt": time_step(material, numerics),

@@ -71,3 +71,12 @@ def test_missing_placeholder_is_an_error():
 
     with pytest.raises(jinja2.UndefinedError):
         decks.render("in.settle.lmp", {"rho_p": 2500})
+
+
+def test_classic_pair_style_is_selectable_per_fidelity():
+    config = validate_config({"fidelities": {"f": {"pair_style": "gran/hertz/history"}},
+                              "scenes": {"s": {"fidelity": "f", "h_d": [12], "theta": [24]}}})
+    case = cases_from_config(config)[0]
+    text = decks.render("in.flow.lmp", decks.flow_values(case, h_top=1.2))
+    assert "pair_style      gran/hertz/history" in text
+    assert "hertz/material" not in text

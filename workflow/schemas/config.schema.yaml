@@ -54,6 +54,11 @@ $defs:
       skin_d: {type: number, exclusiveMinimum: 0, default: 0.3, description: "neighbour skin [d]"}
       max_overlap_d: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.05,
                       description: "largest grain overlap allowed [d]; above it the run fails"}
+      pair_style:
+        type: string
+        enum: [granular, gran/hertz/history]
+        default: granular
+        description: "same contact law either way (docs/contact_model.md); the classic style is ~1.7x faster"
   outputs:
     type: object
     additionalProperties: false
