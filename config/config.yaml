@@ -13,8 +13,13 @@ material:
 
 fidelities:
   fast:
-    E: 1.31e+9         # 10x softer than the paper (see bench/ for what it costs)
-    dt_factor: 20      # 20x the paper's step, below the Rayleigh step
+    # The cheapest setting on the measured Pareto front whose v_COM error is
+    # within the reference's seed scatter (bench/results/pareto.md): the paper's
+    # stiffness, 40x the paper's time step (inside the measured stable region,
+    # bench/results/stability.csv), and the equivalent classic pair style.
+    E: 1.31e+10
+    dt_factor: 40
+    pair_style: gran/hertz/history
     max_overlap_d: 0.05
 
 ranks: 1               # MPI ranks per LAMMPS run; -j2 then runs two cases at once
@@ -25,8 +30,8 @@ scenes:
     fidelity: fast
     stages: slope
     slope_stop: duration
-    duration_s: 60
-    h_d: [12, 24]      # thicker layers need stiffer grains (overlap > 5 % d at 48 d)
+    duration_s: 80
+    h_d: [24, 48]      # a 12 d layer does not flow at 17 deg (below its h_stop)
     theta: [17]
     width_d: [48]
     outputs: {com_every_s: 0.1}

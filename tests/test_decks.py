@@ -10,7 +10,7 @@ from analysis.scenes import cases_from_config, validate_config
 def _case(**scene):
     base = {"h_d": [12], "theta": [24], "width_d": [16]}
     base.update(scene)
-    config = validate_config({"fidelities": {"f": {"E": 2.5e8, "dt_factor": 7, "skin_d": 0.4}},
+    config = validate_config({"fidelities": {"f": {"E": 2.5e9, "dt_factor": 7, "skin_d": 0.4}},
                               "scenes": {"s": {"fidelity": "f", **base}}})
     return cases_from_config(config)[0]
 
@@ -36,7 +36,7 @@ def test_flow_deck_carries_configured_values():
     values = decks.flow_values(case, h_top=1.2)
     text = decks.render("in.flow.lmp", values)
     dt = decks.time_step(case.material, case.numerics)
-    assert dt == pytest.approx(7 * 0.1 * 0.1 * (2500 / 2.5e8) ** 0.5)
+    assert dt == pytest.approx(7 * 0.1 * 0.1 * (2500 / 2.5e9) ** 0.5)
     assert f"timestep        {dt}" in text
     assert "24.0*PI/180.0" in text  # theta
     assert f"v_x_com >= {case.slope_length}" in text
@@ -44,7 +44,7 @@ def test_flow_deck_carries_configured_values():
     assert f"ave/time {decks.steps(0.04, dt)} 1 {decks.steps(0.04, dt)}" in text
     assert f"bin/1d y 0.0 {0.5 * 0.1}" in text
     assert f"custom {decks.steps(0.4, dt)} dump.lammpstrj" in text
-    assert "hertz/material 250000000.0" in text  # E of the fidelity
+    assert "hertz/material 2500000000.0" in text  # E of the fidelity
     assert f"neighbor        {0.4 * 0.1}" in text  # skin
     assert "{{" not in text and "{%" not in text
 

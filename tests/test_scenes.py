@@ -89,3 +89,21 @@ def test_shipped_configs_are_valid(name):
 
     config = load_config(Path(__file__).resolve().parent.parent / "config" / name)
     assert cases_from_config(config)
+
+
+UNSTABLE = {"fidelities": {"f": {"E": 1.31e10, "dt_factor": 400}},
+            "scenes": {"s": {"fidelity": "f", "h_d": [24], "theta": [20]}}}
+
+
+def test_setting_outside_the_stable_map_is_refused_naming_the_values():
+    with pytest.raises(ValueError) as err:
+        validate_config(UNSTABLE)
+    text = str(err.value)
+    assert "scenes.s (fidelity 'f', h_d = 24)" in text and "dt_factor = 400" in text
+    assert "allow_unstable" in text
+
+
+def test_allow_unstable_runs_with_a_loud_warning(capsys):
+    with pytest.warns(UserWarning, match="dt_factor = 400"):
+        validate_config({**UNSTABLE, "allow_unstable": True})
+    assert "WARNING (allow_unstable: true)" in capsys.readouterr().err

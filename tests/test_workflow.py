@@ -110,6 +110,7 @@ def test_one_case_by_path_runs_only_what_it_needs(tiny_run, tmp_path):
 def test_failed_lammps_run_fails_its_rule_and_leaves_nothing(tmp_path, tiny_config_dict):
     config = tiny_config_dict
     config["fidelities"]["tiny"]["dt_factor"] = 400  # far beyond the collision time
+    config["allow_unstable"] = True  # past the config check, so that LAMMPS itself fails
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(config))
     proc = run_snakemake(tmp_path, "--configfile", str(path), "-j2", check=False)
@@ -122,6 +123,18 @@ def test_failed_lammps_run_fails_its_rule_and_leaves_nothing(tmp_path, tiny_conf
     assert not (tmp_path / CASE / "com.h5").exists()
     leftovers = list((tmp_path / "results/packings/tiny").rglob(".*run-*"))
     assert leftovers == []
+
+
+def test_unstable_setting_is_refused_before_anything_runs(tmp_path, tiny_config_dict):
+    config = tiny_config_dict
+    config["fidelities"]["tiny"]["dt_factor"] = 400
+    path = tmp_path / "unstable.yaml"
+    path.write_text(yaml.safe_dump(config))
+    proc = run_snakemake(tmp_path, "--configfile", str(path), "-j2", check=False)
+    assert proc.returncode != 0
+    text = proc.stdout + proc.stderr
+    assert "dt_factor = 400" in text and "allow_unstable" in text
+    assert not (tmp_path / "results").exists()
 
 
 def test_bad_config_is_refused_before_anything_runs(tmp_path, tiny_config_dict):

@@ -4,13 +4,14 @@ from pathlib import Path
 from snakemake.utils import validate
 
 from analysis.cost import runtime_minutes
-from analysis.scenes import cases_from_config, packings_from_cases
+from analysis.scenes import cases_from_config, check_stability, packings_from_cases
 
 
 validate(config, "../schemas/config.schema.yaml")
 
 # One row per LAMMPS run, keyed by (scene, case); one per shared packing.
 CASES = {(c.scene, c.name): c for c in cases_from_config(config)}
+check_stability(config, list(CASES.values()))  # refuse settings outside the measured stable map
 PACKINGS = packings_from_cases(list(CASES.values()))
 RANKS = config["ranks"]
 TEMPLATES = Path(workflow.basedir) / "lammps_inputs"
