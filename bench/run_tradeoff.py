@@ -33,6 +33,7 @@ def settings() -> dict[str, dict]:
     for dt in (60, 80, 120):
         s[f"E1.31e+10_dt{dt}"] = {"E": 1.31e10, "dt_factor": dt}
     s["E1.31e+10_dt40_hh"] = {"E": 1.31e10, "dt_factor": 40, "pair_style": "gran/hertz/history"}
+    s["E1.31e+10_dt40_w96"] = {"E": 1.31e10, "dt_factor": 40, "width_d": 96}
     s["E1.31e+10_dt40_2ranks"] = {"E": 1.31e10, "dt_factor": 40, "ranks": 2}
     for E in (3.3e9, 1.31e9):
         s[f"E{E:.3g}_dt20_hh"] = {"E": E, "dt_factor": 20, "pair_style": "gran/hertz/history"}
@@ -54,7 +55,7 @@ GROUPS = {
     "io": ["E1.31e9_dt20_com0.01", "E1.31e9_dt20_dumps"],
     "extra": ["E1.31e+10_dt60", "E1.31e+10_dt80", "E1.31e+10_dt120", "E1.31e+10_dt40_hh"],
     "ranks2": ["E1.31e+10_dt40_2ranks"],
-    "width": ["E1.31e9_dt20_w24", "E1.31e9_dt20_w96", "E1.31e9_dt20_hh_w24"],
+    "width": ["E1.31e+10_dt40_w96", "E1.31e9_dt20_w24", "E1.31e9_dt20_w96", "E1.31e9_dt20_hh_w24"],
 }
 
 

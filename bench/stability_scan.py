@@ -16,7 +16,9 @@ separately in the csv):
   flat_ke      kinetic energy per mass grows on the flat plane: at the end of the flat stage,
                or anywhere in its second half, above its value at the start of the flat stage
                (and above KE_FLOOR_GD * g d)
-  settle       energy does not decay while settling (not at rest after the settle time)
+  settle       energy does not decay while settling: not at rest after the settle window AND
+               the median log10 KE of its last quarter is within PLATEAU_DECADES of the
+               previous quarter's (a layer still settling slowly is 'inconclusive', not unstable)
 
 For each (E, h), dt_factor is raised until a run blows up (lost atoms or NaN);
 larger factors are then not run (marked 'skipped' = unstable by extrapolation).
@@ -47,7 +49,8 @@ DT_VALUES = (5, 10, 20, 30, 45, 60, 90, 120, 180, 240)
 SMALL_DT_ONLY_BELOW_E = 2e8  # dt_factor 5 is run only for the softest E (it settles slowly)
 WIDTH_D = 16
 THETA = 24.0
-SETTLE_S = 8.0  # settle at most this long after the fall time
+SETTLE_S = 25.0  # settle at most this long after the fall time (the workflow allows 30 s)
+PLATEAU_DECADES = 0.1  # not settled and log10 KE fell by less than this over the last quarter: not decaying
 SLOPE_S = 2.0
 FLAT_S = 3.0
 OVERLAP_LIMIT_D = 0.05
@@ -107,6 +110,7 @@ def run_one(E, dt, h) -> dict:
         if (folder / "settled.dump").exists():
             rec["overlap_settle_d"] = max_overlap(folder / "settled.dump")["max_overlap"] / case.material["d"]
         rec["settle_ke_last"] = _last_thermo_ke(log)
+        rec["settle_logke_quartiles"] = _ke_quartiles(log)
         if rec["settled"]:
             layer = stages.layer_geometry(folder / "settled.dump", info["ylo"])
             flow = decks.flow_values(case, layer.y_surface)
@@ -133,6 +137,22 @@ def _blowup(text: str, stage: str) -> dict:
     errors = [ln.strip() for ln in text.splitlines() if ln.startswith("ERROR") or "LONGRUNOUT ERROR" in ln]
     nan = bool(re.search(r"(?<![\w.])[-+]?(nan|inf)(?![\w.])", text, re.IGNORECASE)) or "Non-numeric" in text
     return {"lost_atoms": lost, "nan": nan, "error": f"{stage}: {errors[-1]}" if errors else None}
+
+
+def _ke_quartiles(log: str) -> list[float]:
+    """Median log10(KE per mass) over each quarter of the settle run (thermo lines)."""
+    ke = []
+    for line in log.splitlines():
+        parts = line.split()
+        if len(parts) == 4 and parts[0].isdigit():
+            try:
+                ke.append(max(float(parts[2]), 1e-30))
+            except ValueError:
+                pass
+    n = len(ke)
+    if n < 8:
+        return []
+    return [float(np.median(np.log10(ke[i * n // 4:(i + 1) * n // 4]))) for i in range(4)]
 
 
 def _last_thermo_ke(log: str) -> float:
@@ -185,7 +205,11 @@ def classify(rec: dict) -> dict:
     flags = {"lost_atoms": bool(rec.get("lost_atoms")), "nan": bool(rec.get("nan"))}
     ov = np.nanmax([rec.get("overlap_settle_d", np.nan), rec.get("overlap_flow_d", np.nan), -1.0])
     flags["overlap"] = bool(ov > OVERLAP_LIMIT_D) or not np.isfinite(ov)
-    flags["settle"] = not rec.get("settled", False) and not (flags["lost_atoms"] or flags["nan"])
+    q = rec.get("settle_logke_quartiles") or []
+    not_settled = not rec.get("settled", False) and not (flags["lost_atoms"] or flags["nan"])
+    decaying = len(q) == 4 and q[3] < q[2] - PLATEAU_DECADES
+    flags["settle"] = not_settled and not decaying
+    still_settling = not_settled and decaying
     ke0, ke1 = rec.get("flat_ke_start", np.nan), rec.get("flat_ke_end", np.nan)
     if rec.get("settled") and not (flags["lost_atoms"] or flags["nan"]) and np.isfinite(ke1):
         flags["flat_ke"] = bool(ke1 > max(ke0, floor) or rec.get("flat_ke_max_late", 0.0) > max(ke0, floor))
@@ -195,6 +219,9 @@ def classify(rec: dict) -> dict:
     flags["max_overlap_d"] = float(ov) if np.isfinite(ov) and ov >= 0 else (math.inf if not np.isfinite(ov) else 0.0)
     flags["stable"] = not failed
     flags["verdict"] = "stable" if not failed else "unstable: " + "+".join(failed)
+    if still_settling and not failed:
+        flags["stable"] = None
+        flags["verdict"] = f"inconclusive: KE still decaying after the {SETTLE_S:g} s settle window"
     return flags
 
 
@@ -253,10 +280,13 @@ def _boundary(rows) -> list[dict]:
             if not cell:
                 continue
             entry = {"E": E, "h_d": h, "pi_load": 2500 * 9.81 * h * 0.1 / E}
-            ok = [r["dt_factor"] for r in cell if not any(r[c] for c in TIME_STEP_CRITERIA)]
+            ok = [r["dt_factor"] for r in cell
+                  if not any(r[c] for c in TIME_STEP_CRITERIA) and not str(r["verdict"]).startswith("inconclusive")]
             bad = [r["dt_factor"] for r in cell if any(r[c] for c in TIME_STEP_CRITERIA)]
             entry["largest_stable_dt"] = max((dt for dt in ok if not bad or dt < min(bad)), default=None)
             entry["smallest_unstable_dt"] = min(bad, default=None)
+            entry["inconclusive_dt"] = " ".join(f"{r['dt_factor']:g}" for r in cell
+                                                if str(r["verdict"]).startswith("inconclusive")) or None
             for c in (*TIME_STEP_CRITERIA, "overlap"):
                 entry[f"first_fail_{c}"] = next((r["dt_factor"] for r in cell if r[c]), None)
             entry["max_overlap_d_stable"] = max((r["max_overlap_d"] for r in cell if r["dt_factor"] in ok), default=None)
@@ -277,13 +307,16 @@ def _plot(rows):
     hs = sorted({r["h_d"] for r in rows})
     fig, axes = plt.subplots(1, len(hs), figsize=(4.2 * len(hs), 3.8), sharey=True)
     style = {"stable": ("o", "tab:green"), "overlap": ("s", "tab:orange"), "flat_ke": ("^", "tab:purple"),
-             "settle": ("v", "tab:brown"), "blowup": ("x", "tab:red"), "skipped": ("x", "0.7")}
+             "settle": ("v", "tab:brown"), "blowup": ("x", "tab:red"), "skipped": ("x", "0.7"),
+             "inconclusive": ("D", "0.5")}
     for ax, h in zip(np.atleast_1d(axes), hs):
         for r in (r for r in rows if r["h_d"] == h):
             if r["verdict"].startswith("skipped"):
                 kind = "skipped"
             elif r["lost_atoms"] or r["nan"]:
                 kind = "blowup"
+            elif r["stable"] is None:
+                kind = "inconclusive"
             elif r["stable"]:
                 kind = "stable"
             else:

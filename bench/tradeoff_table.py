@@ -78,10 +78,17 @@ def main():
     ref_prof = np.mean([_profile_on(r, T_END, depth) for r in ref_accel], axis=0)
     ref_L = runout_length(ref_runout) if ref_runout else np.nan
 
-    rows = []
+    rows, failed = [], []
     for name, spec in settings.items():
         accel, runout = _records(name, spec)
         if not accel:
+            path = b.RUNS / f"{b.spec_key({**spec, 'seed': 1})}.json"
+            if path.exists():  # every run of this setting failed: one row saying why
+                err = json.loads(path.read_text()).get("error", "")
+                s = b.full_spec(spec)
+                failed.append({"setting": name, "E": s["E"], "dt_factor": s["dt_factor"], "width": s["width_d"],
+                               "ranks": s["ranks"], "pair_style": s["pair_style"], "status": "failed: " + (
+                                   "lost atoms" if "Lost atoms" in err else err[:80])})
             continue
         s = b.full_spec(spec)
         v = np.array([b.vcom_on_grid(r, grid) for r in accel])
@@ -94,6 +101,10 @@ def main():
         else:
             err_p = np.nan
         err_L = abs(runout_length(runout) - ref_L) / ref_L if runout else np.nan
+        Ls = [runout_length(json.loads(p.read_text())) for seed in rt.SEEDS
+              if (p := b.RUNS / f"{b.spec_key({**rt.runout_spec(spec), 'seed': seed})}.json").exists()
+              and json.loads(p.read_text())["ok"]]
+        runout_scatter = float(np.std(Ls, ddof=1) / np.mean(Ls)) if len(Ls) > 2 else np.nan
         overlaps = [r["flow"]["max_overlap_d"] for r in accel] + ([runout["flow"]["max_overlap_d"]] if runout else [])
         overlaps += [r["settle"]["max_overlap_d"] for r in accel]
         rows.append({
@@ -104,8 +115,9 @@ def main():
             "wall_s": float(np.mean([r["settle"]["settle_wall_s"] + r["flow"]["wall_s"] for r in accel])),
             "flow_cpu_s": float(np.mean([r["flow"]["cpu_s"] for r in accel])),
             "err_vcom": err_v, "err_profile": err_p, "err_runout": err_L, "max_overlap": float(max(overlaps)),
-            "seed_scatter": scatter, "n_seeds": len(accel), "v_end": float(mean[-1]),
-            "is_reference": name == "reference",
+            "seed_scatter": scatter, "n_seeds": len(accel), "runout_L_m": runout_length(runout) if runout else np.nan,
+            "runout_seed_scatter": runout_scatter, "v_end": float(mean[-1]),
+            "is_reference": name == "reference", "status": "ok",
         })
     ref_row = next(r for r in rows if r["is_reference"])
     tol = max(0.02, ref_row["seed_scatter"])
@@ -122,13 +134,16 @@ def main():
         r["speedup"] = ref_row["cpu_s"] / r["cpu_s"]
     cols = ["setting", "E", "dt_factor", "width", "ranks", "pair_style", "cpu_s", "wall_s", "err_vcom",
             "err_profile", "err_runout", "max_overlap", "seed_scatter", "is_reference", "is_default",
-            "skin_d", "com_every_s", "dumps", "flow_cpu_s", "n_seeds", "v_end", "on_front", "speedup"]
+            "skin_d", "com_every_s", "dumps", "flow_cpu_s", "n_seeds", "v_end", "on_front", "speedup",
+            "runout_L_m", "runout_seed_scatter", "status"]
     with open(b.RESULTS / "pareto.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=cols)
         w.writeheader()
         for r in sorted(rows, key=lambda r: -r["cpu_s"]):
             w.writerow({k: (f"{r[k]:.4g}" if isinstance(r[k], float) else r[k]) for k in cols})
-    _markdown(rows, tol, default)
+        for r in failed:
+            w.writerow({k: r.get(k, "") for k in cols})
+    _markdown(rows, tol, default, failed)
     _plot(rows, tol, default)
     print(f"tolerance max(2%, ref seed scatter) = {tol:.4f}; default = {default and default['setting']}; "
           f"speed-up {default and ref_row['cpu_s'] / default['cpu_s']:.1f}x")
@@ -140,7 +155,7 @@ def machine() -> str:
     return f"{cpu}, nproc = {nproc}, {platform.system()} {platform.release()}"
 
 
-def _markdown(rows, tol, default):
+def _markdown(rows, tol, default, failed=()):
     lines = [f"Machine: {machine()}; LAMMPS 22 Jul 2025 (PyPI wheel), serial unless `ranks` = 2. "
              f"Case: h = 24 d, 20 deg slope, 8 s of flow, seeds 1-3; CPU = settling + flow, one case.",
              "", "| setting | E [Pa] | dt_factor | width [d] | ranks | pair style | CPU [s] | speed-up | "
@@ -152,6 +167,9 @@ def _markdown(rows, tol, default):
         lines.append(f"| {r['setting']}{mark} | {r['E']:.3g} | {r['dt_factor']:g} | {r['width']:g} | {r['ranks']} | "
                      f"{ps} | {r['cpu_s']:.1f} | {r['speedup']:.0f} | {r['err_vcom']:.3f} | {r['err_profile']:.3f} | "
                      f"{r['err_runout']:.3f} | {r['max_overlap']:.3f} | {r['seed_scatter']:.3f} |")
+    for r in failed:
+        lines.append(f"| {r['setting']} | {r['E']:.3g} | {r['dt_factor']:g} | {r['width']:g} | {r['ranks']} | "
+                     f"{r['pair_style']} | {r['status']} | | | | | | |")
     lines.append("")
     lines.append(f"Tolerance on err v_COM = max(2 %, reference seed scatter) = {tol:.3f}.")
     (b.RESULTS / "pareto.md").write_text("\n".join(lines) + "\n")
@@ -168,7 +186,7 @@ def _plot(rows, tol, default):
         bad = r["max_overlap"] > OVERLAP_OK
         c = "tab:red" if r["is_reference"] else ("tab:green" if r["is_default"] else ("0.6" if bad else "tab:blue"))
         ax.scatter(r["cpu_s"], max(r["err_vcom"], 1e-4), color=c, marker="x" if bad else "o", zorder=3)
-        ax.annotate(r["setting"], (r["cpu_s"], max(r["err_vcom"], 1e-4)), fontsize=6, xytext=(3, 2),
+        ax.annotate(r["setting"] + (" (error 0 by definition)" if r["is_reference"] else ""), (r["cpu_s"], max(r["err_vcom"], 1e-4)), fontsize=6, xytext=(3, 2),
                     textcoords="offset points")
     front = sorted((r for r in rows if r["on_front"]), key=lambda r: r["cpu_s"])
     ax.plot([r["cpu_s"] for r in front], [max(r["err_vcom"], 1e-4) for r in front], "k-", lw=0.8, label="Pareto front")

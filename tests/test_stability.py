@@ -57,6 +57,15 @@ def test_soft_thick_layer_is_refused_for_overlap():
     assert any("too soft" in p for p in st.check_numerics(0.99 * E_min, 1.0, 48, 0.05))
 
 
+def test_overlap_bounds_and_current_configs():
+    # envelope above typical; the current default (24 d at 1.31e9) is accepted, 48 d refused
+    assert st.predicted_max_overlap_d(1.31e9, 24, bound="envelope") > st.predicted_max_overlap_d(1.31e9, 24)
+    assert st.check_numerics(1.31e9, 20, 24, 0.05) == []
+    assert st.check_numerics(1.31e9, 10, 12, 0.05) == []      # config/tiny.yaml
+    msg = st.check_numerics(1.31e9, 20, 48, 0.05)[0]
+    assert "safe:" in msg and "E = 1.31e+09 Pa" in msg
+
+
 def test_overlap_grows_with_load():
     assert st.predicted_max_overlap_d(1.31e9, 48) > st.predicted_max_overlap_d(1.31e9, 24)
     assert st.predicted_max_overlap_d(1.31e9, 24) > st.predicted_max_overlap_d(1.31e10, 24)
@@ -80,8 +89,13 @@ def test_bad_inputs_are_reported_not_raised(bad):
 def test_cpu_prediction_scales():
     base = st.predict_cpu_seconds(24, 48, 10.0, PAPER_E, 1.0)
     assert st.predict_cpu_seconds(24, 48, 20.0, PAPER_E, 1.0) == pytest.approx(2 * base, rel=0.01)
-    assert st.predict_cpu_seconds(24, 48, 10.0, PAPER_E, 10.0) == pytest.approx(base / 10, rel=0.02)
-    assert st.predict_cpu_seconds(24, 48, 10.0, PAPER_E / 100, 1.0) == pytest.approx(base / 10, rel=0.02)
+    # 10x the step: 10x fewer steps, each a little dearer (more neighbour-list rebuilds)
+    tenfold = st.predict_cpu_seconds(24, 48, 10.0, PAPER_E, 10.0)
+    assert base / 10 < tenfold < base / 8
+    # E / 100 with the same dt_factor is the same dt in seconds
+    assert st.predict_cpu_seconds(24, 48, 10.0, PAPER_E / 100, 1.0) == pytest.approx(tenfold, rel=1e-6)
+    classic = st.predict_cpu_seconds(24, 48, 10.0, PAPER_E, 1.0, pair_style="gran/hertz/history")
+    assert classic == pytest.approx(0.59 * base, rel=0.01)
     assert st.predict_cpu_seconds(24, 96, 10.0, PAPER_E, 1.0) == pytest.approx(2 * base, rel=0.05)
     assert st.predict_cpu_seconds(48, 48, 10.0, PAPER_E, 1.0) > 1.9 * base
 
@@ -89,9 +103,28 @@ def test_cpu_prediction_scales():
 @pytest.mark.parametrize("h_d, width_d, duration_s, E, dt_factor, measured_cpu_s", st.MEASURED_CPU)
 def test_cpu_prediction_matches_measurements(h_d, width_d, duration_s, E, dt_factor, measured_cpu_s):
     predicted = st.predict_cpu_seconds(h_d, width_d, duration_s, E, dt_factor)
-    assert predicted == pytest.approx(measured_cpu_s, rel=0.35)
+    assert predicted == pytest.approx(measured_cpu_s, rel=0.25)
 
 
 def test_cpu_prediction_rejects_nonsense():
     with pytest.raises(ValueError, match="duration_s"):
         st.predict_cpu_seconds(24, 48, -1.0, PAPER_E, 1.0)
+    with pytest.raises(ValueError, match="pair_style"):
+        st.predict_cpu_seconds(24, 48, 1.0, PAPER_E, 1.0, pair_style="hooke")
+
+
+def test_settle_prediction_is_of_the_measured_order():
+    # measured: 84 s at paper fidelity, 1.9 s at dt_factor 40 (24 d x 48 d)
+    assert 40 < st.predict_settle_cpu_seconds(24, 48, PAPER_E, 1.0) < 170
+    assert 1.0 < st.predict_settle_cpu_seconds(24, 48, PAPER_E, 40.0) < 4.0
+
+
+def test_outside_the_measured_map_is_reported():
+    problems = st.check_numerics(1e6, 1.0, 48, 0.5)
+    assert any("outside the measured stability map" in p for p in problems)
+
+
+def test_stability_map_brackets_are_ordered():
+    for (E, h), (lo, hi, why) in st.STABILITY_MAP.items():
+        assert lo < hi and why in ("settle", "lost_atoms")
+        assert st.max_stable_dt_factor(E, h) <= lo + 1e-9
