@@ -1,42 +1,37 @@
 """What a LAMMPS run will cost, before running it (SLURM ``runtime``, planning).
 
-CPU time = grains x steps / rate.  The rate is the measured speed of a
-*flowing* layer on this 2-core workstation (5.8e6 atom-steps/s on one core,
-1,254 disks at 18 deg; settled layers run ~4x faster, so this is an upper
-bound); steps follow from the stage's longest allowed duration and the time
-step.  See docs/performance.md for the measured scaling.
+The CPU time comes from the fit of measured runs in :mod:`analysis.stability`
+(``predict_cpu_seconds``: grains x steps x a cost per atom-step that grows
+slightly with the time step; ``bench/scaling.py``, docs/performance.md);
+the duration is the stage's *upper bound* (``duration_s`` on the slope plus
+``flat_max_s``; settling at most 30 s plus the fall), so the request covers a
+run that uses all of it.
 """
 from __future__ import annotations
 
 import math
 
-from analysis import decks, packing
+from analysis import decks
 from analysis.scenes import Case
+from analysis.stability import predict_cpu_seconds
 
-ATOM_STEPS_PER_S = 5.8e6  # one core, flowing layer (measured)
-MPI_EFFICIENCY = 0.75  # 2 ranks gave 3e7 vs 2e7 atom-steps/s on a settled layer (1.5x)
+MPI_EFFICIENCY = 0.75  # measured: 2 ranks ran a case ~1.8x faster for ~10 % more CPU
 
 
-def run_steps(case: Case, stage: str) -> int:
-    """Upper bound on the steps of ``stage`` ('settle' or 'flow') of ``case``."""
-    dt = decks.time_step(case.material, case.numerics)
+def cpu_seconds(case: Case, stage: str) -> float:
+    """Upper-bound CPU seconds (one core) of ``stage`` ('settle' or 'flow') of ``case``."""
     if stage == "settle":
         seconds = decks.SETTLE_MAX_S + 2.0  # plus the free-fall time (~1-2 s)
     elif stage == "flow":
         seconds = case.duration_s + (case.flat_max_s if case.has_flat else 0.0)
     else:
         raise ValueError(f"stage must be 'settle' or 'flow', got {stage!r}")
-    return decks.steps(seconds, dt)
+    num, mat = case.numerics, case.material
+    return predict_cpu_seconds(case.h_d, case.width_d, seconds, num["E"], num["dt_factor"], d=mat["d"],
+                               rho_p=mat["rho_p"], pair_style=num.get("pair_style", "granular"))
 
 
-def cpu_seconds(case: Case, stage: str) -> float:
-    """Upper-bound CPU seconds (one core) of a stage."""
-    grains = packing.grains_for_thickness(case.h_d * case.material["d"], case.width_d * case.material["d"],
-                                          case.material["d"]) + int(case.width_d)
-    return grains * run_steps(case, stage) / ATOM_STEPS_PER_S
-
-
-def runtime_minutes(case: Case, stage: str, ranks: int = 1, safety: float = 2.0) -> int:
+def runtime_minutes(case: Case, stage: str, ranks: int = 1, safety: float = 1.5) -> int:
     """Wall-time request [min] for a SLURM job running ``stage`` on ``ranks`` MPI ranks."""
     if ranks < 1:
         raise ValueError(f"ranks must be >= 1, got {ranks}")
