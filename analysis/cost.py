@@ -37,3 +37,15 @@ def runtime_minutes(case: Case, stage: str, ranks: int = 1, safety: float = 1.5)
         raise ValueError(f"ranks must be >= 1, got {ranks}")
     speedup = 1.0 if ranks == 1 else ranks * MPI_EFFICIENCY
     return max(5, int(math.ceil(safety * cpu_seconds(case, stage) / speedup / 60.0)) + 2)
+
+
+# Fraction of a stage's upper bound that runs typically use, measured on the
+# default run (bench/measure_default_run.py): a steady-state stop comes after
+# 0.2-0.6 of duration_s, a slope of H_COM/sin(theta) plus the flat plane after
+# 0.1-0.3 of duration_s + flat_max_s.  Only used to order jobs (longest first).
+EXPECTED_FRACTION = {"duration": 1.0, "steady": 0.4, "distance": 0.2}
+
+
+def expected_cpu_seconds(case: Case) -> float:
+    """Typical CPU seconds of the flow stage of ``case`` (for job ordering)."""
+    return EXPECTED_FRACTION[case.slope_stop] * cpu_seconds(case, "flow")

@@ -3,7 +3,7 @@ from pathlib import Path
 
 from snakemake.utils import validate
 
-from analysis.cost import runtime_minutes
+from analysis.cost import expected_cpu_seconds, runtime_minutes
 from analysis.scenes import cases_from_config, check_stability, packings_from_cases
 
 

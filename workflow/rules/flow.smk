@@ -17,6 +17,7 @@ rule render_flow:
         "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/render_flow.log",
+    priority: lambda wc: int(expected_cpu_seconds(case_of(wc)))  # same order as its run
     localrule: True
     script:
         "../scripts/render_flow.py"
@@ -38,6 +39,8 @@ rule run_flow:
     benchmark:
         "benchmarks/{scene}/{case}/run_flow.tsv"
     threads: RANKS
+    # Longest runs first, so that no long run is left alone on one core at the end.
+    priority: lambda wc: int(expected_cpu_seconds(case_of(wc)))
     resources:
         tasks=RANKS,
         mpi="mpirun",

@@ -17,6 +17,7 @@ rule initial_packing:
         "../envs/longrunout.yaml"
     log:
         "logs/packings/{fidelity}/{packing}/initial_packing.log",
+    priority: 1000000
     localrule: True
     script:
         "../scripts/initial_packing.py"
@@ -40,6 +41,7 @@ rule settle:
     benchmark:
         "benchmarks/packings/{fidelity}/{packing}/settle.tsv"
     threads: RANKS
+    priority: 1000000  # a packing unlocks every case that shares it
     resources:
         tasks=RANKS,
         mpi="mpirun",
