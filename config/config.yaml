@@ -41,7 +41,7 @@ scenes:
     stages: slope+flat
     slope_stop: distance
     duration_s: 60
-    h_d: [24]
+    h_d: [48]
     theta: [20]
     H_com: [5]
     width_d: [48]
@@ -52,7 +52,7 @@ scenes:
     stages: slope+flat
     slope_stop: distance
     duration_s: 60
-    h_d: [24]
+    h_d: [24, 48]
     theta: [18, 20]
     H_com: [1, 4]
     width_d: [48]
