@@ -109,10 +109,16 @@ def publish(work: Path, outputs: dict[str, Path]) -> None:
     for name, target in outputs.items():
         target = Path(target)
         target.parent.mkdir(parents=True, exist_ok=True)
-        if target.is_dir():
-            shutil.rmtree(target)
         os.replace(work / name, target)
     shutil.rmtree(work, ignore_errors=True)
+
+
+def publish_dir(work: Path, dest: Path) -> None:
+    """Make the scratch folder ``work`` itself the output folder ``dest`` (one rename)."""
+    dest = Path(dest)
+    if dest.exists():  # a previous result snakemake is replacing
+        shutil.rmtree(dest)
+    os.replace(work, dest)
 
 
 def check_overlap(overlap: dict, d: float, max_overlap_d: float, label: str, numerics: dict) -> None:

@@ -82,23 +82,17 @@ class Case:
         return out
 
     def attributes(self) -> dict:
-        """Every case parameter, flat, for HDF5 attributes (None -> NaN-free strings)."""
-        out = {
+        """Every case parameter, flat, for HDF5 attributes (None -> "none")."""
+        return {
             "scene": self.scene,
             "case": self.name,
-            "fidelity": self.fidelity,
-            "h_d": self.h_d,
             "theta": self.theta,
             "H_com": self.H_com if self.H_com is not None else "none",
-            "width_d": self.width_d,
-            "seed": self.seed,
             "stages": self.stages,
             "slope_stop": self.slope_stop,
             "duration_s": self.duration_s,
+            **self.packing_attributes(),
         }
-        out.update({k: (v if v is not None else "none") for k, v in self.material.items()})
-        out.update(self.numerics)
-        return out
 
 
 def load_config(path) -> dict:

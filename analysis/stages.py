@@ -6,7 +6,6 @@ flow:   settled.restart -> LAMMPS slope [-> flat] -> folder of raw in-situ outpu
 from __future__ import annotations
 
 import json
-import os
 import shutil
 from pathlib import Path
 
@@ -15,7 +14,7 @@ import numpy as np
 from analysis import decks, packing
 from analysis.grains import layer_geometry, max_overlap
 from analysis.lammps_output import read_ave_time
-from analysis.run import LammpsRunError, check_overlap, publish, run_deck, write_json
+from analysis.run import LammpsRunError, check_overlap, publish, publish_dir, run_deck, write_json
 from analysis.scenes import Case
 
 
@@ -93,17 +92,9 @@ def run_flow(case: Case, deck, restart, out_dir, ranks=1, mpi="mpirun", log=None
         write_json(work / "run.json", summary)
         (work / "in.flow.lmp").unlink()
         (work / "settled.restart").unlink()
-        staged = work.with_name(work.name + ".done")
-        work.rename(staged)
-        publish_dir(staged, out_dir)
+        publish_dir(work, out_dir)
     except BaseException:
         shutil.rmtree(work, ignore_errors=True)
         raise
     return summary
 
-
-def publish_dir(src: Path, dest: Path) -> None:
-    """Replace folder ``dest`` by ``src`` (rename; the old one, if any, is removed first)."""
-    if dest.exists():
-        shutil.rmtree(dest)
-    os.replace(src, dest)

@@ -125,28 +125,26 @@ def test_failed_lammps_run_fails_its_rule_and_leaves_nothing(tmp_path, tiny_conf
     assert leftovers == []
 
 
-def test_unstable_setting_is_refused_before_anything_runs(tmp_path, tiny_config_dict):
-    config = tiny_config_dict
-    config["fidelities"]["tiny"]["dt_factor"] = 400
-    path = tmp_path / "unstable.yaml"
+def _refused(tmp_path, config) -> str:
+    """Run snakemake on ``config``; it must fail before running anything. Returns its output."""
+    path = tmp_path / "refused.yaml"
     path.write_text(yaml.safe_dump(config))
     proc = run_snakemake(tmp_path, "--configfile", str(path), "-j2", check=False)
     assert proc.returncode != 0
-    text = proc.stdout + proc.stderr
-    assert "dt_factor = 400" in text and "allow_unstable" in text
     assert not (tmp_path / "results").exists()
+    return proc.stdout + proc.stderr
+
+
+def test_unstable_setting_is_refused_before_anything_runs(tmp_path, tiny_config_dict):
+    tiny_config_dict["fidelities"]["tiny"]["dt_factor"] = 400
+    text = _refused(tmp_path, tiny_config_dict)
+    assert "dt_factor = 400" in text and "allow_unstable" in text
 
 
 def test_bad_config_is_refused_before_anything_runs(tmp_path, tiny_config_dict):
-    config = tiny_config_dict
-    config["scenes"]["deceleration"]["theta"] = [24, "steep"]
-    path = tmp_path / "bad.yaml"
-    path.write_text(yaml.safe_dump(config))
-    proc = run_snakemake(tmp_path, "--configfile", str(path), "-j2", check=False)
-    assert proc.returncode != 0
-    text = proc.stdout + proc.stderr
+    tiny_config_dict["scenes"]["deceleration"]["theta"] = [24, "steep"]
+    text = _refused(tmp_path, tiny_config_dict)
     assert "theta" in text and "'steep' is not of type 'number'" in text
-    assert not (tmp_path / "results").exists()
 
 
 def test_lint_passes(tmp_path):
