@@ -1,7 +1,9 @@
-"""longrunout analysis: files and arrays.
+"""longrunout analysis: one case from config to figure, one folder per step.
 
-Readers of LAMMPS output (in-situ fix output and per-atom dumps via MDAnalysis),
-self-describing HDF5 writers, calibration of the mu(I) rheology and the
-comparison of DEM results with :mod:`theory`.  May import :mod:`theory`;
-:mod:`theory` never imports this package.
+- ``scenes``: the config turned into one :class:`~analysis.scenes.Case` per LAMMPS run.
+- ``dem/``: packing, contact law, deck values, running LAMMPS safely, cost model, stability map.
+- ``post/``: LAMMPS output -> self-describing HDF5 (in-situ series, MDAnalysis dump readers).
+- ``science/``: mu(I) calibration, comparisons with :mod:`theory`, figures, field data.
+
+Imports run one way: theory <- scenes <- dem <- post <- science (``tests/test_layout.py``).
 """

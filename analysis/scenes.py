@@ -103,13 +103,16 @@ def load_config(path) -> dict:
 
 
 def validate_config(config: dict) -> dict:
-    """Schema validation with defaults (snakemake's ``validate``), then semantics."""
+    """Schema validation with defaults (snakemake's ``validate``), then semantics.
+
+    The numerical stability of each fidelity is checked one layer down, by
+    :func:`analysis.dem.stability.validate_config` (which calls this first).
+    """
     from snakemake.utils import validate
 
     config = copy.deepcopy(config)
     validate(config, str(SCHEMA))
-    cases = cases_from_config(config)  # semantic checks raise ValueError naming the key
-    check_stability(config, cases)
+    cases_from_config(config)  # semantic checks raise ValueError naming the key
     return config
 
 
@@ -194,39 +197,6 @@ def cases_from_config(config: dict) -> list[Case]:
                 )
             )
     return cases
-
-
-def check_stability(config: dict, cases: list[Case]) -> list[str]:
-    """Refuse numerical settings outside the measured stable region (analysis.stability).
-
-    Returns the problems found; raises ValueError naming the scene, fidelity and
-    offending values unless ``allow_unstable: true``, in which case it warns loudly.
-    """
-    import sys
-    import warnings
-
-    from analysis.stability import check_numerics
-
-    problems: list[str] = []
-    seen = set()
-    for case in cases:
-        key = (case.scene, case.fidelity, case.h_d)
-        if key in seen:
-            continue
-        seen.add(key)
-        num = case.numerics
-        for text in check_numerics(num["E"], num["dt_factor"], case.h_d, num["max_overlap_d"],
-                                   d=case.material["d"], rho_p=case.material["rho_p"]):
-            problems.append(f"scenes.{case.scene} (fidelity '{case.fidelity}', h_d = {case.h_d:g}): {text}")
-    if problems and not config.get("allow_unstable", False):
-        raise ValueError("numerical settings outside the measured stable region:\n  - "
-                         + "\n  - ".join(problems)
-                         + "\n(set allow_unstable: true to run them anyway, with a warning)")
-    for text in problems:
-        message = f"WARNING (allow_unstable: true): {text}"
-        warnings.warn(message, stacklevel=2)
-        print(message, file=sys.stderr)
-    return problems
 
 
 def packings_from_cases(cases: list[Case]) -> dict[tuple[str, str], Case]:

@@ -18,8 +18,8 @@ import sys
 from pathlib import Path
 
 import lro_bench as b
-from analysis import stability as st
-from analysis.decks import time_step
+from analysis.dem import stability as st
+from analysis.dem.decks import time_step
 from analysis.scenes import cases_from_config, load_config
 
 

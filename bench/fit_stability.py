@@ -1,9 +1,9 @@
 #!/usr/bin/env python
-"""Fit the constants of analysis/stability.py from the bench results.
+"""Fit the constants of analysis/dem/stability.py from the bench results.
 
     .venv/bin/python bench/fit_stability.py      # prints the constants (bench/results/stability_fit.json)
 
-* time-step boundary: analysis.stability.STABILITY_MAP is the table of
+* time-step boundary: analysis.dem.stability.STABILITY_MAP is the table of
   bench/results/stability_boundary.csv (interpolated log-log in Pi); printed here
   as "points" (Pi, largest stable, smallest unstable), with a power-law summary
   DT_MID_REF (Pi/PI_REF)^DT_MAX_EXPONENT through the bracket mid-points.

@@ -2,7 +2,7 @@
 
 One *spec* (a dict) = one numerical setting of one case.  ``run_spec(spec)``
 settles the packing (shared by specs that differ only in the flow stage),
-runs the flow with the project's own API (``analysis.stages``), measures the
+runs the flow with the project's own API (``analysis.dem.simulate``), measures the
 CPU time of the LAMMPS children (``getrusage(RUSAGE_CHILDREN)``: user+sys,
 not disturbed by other people's jobs on the same cores, unlike wall time),
 and caches a JSON record (COM series, last velocity profiles, timings,
@@ -31,9 +31,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from analysis import decks, stages  # noqa: E402
-from analysis.lammps_output import read_ave_chunk, read_ave_time  # noqa: E402
-from analysis.run import LammpsRunError  # noqa: E402
+from analysis.dem import decks, stages  # noqa: E402
+from analysis.dem.lammps_output import read_ave_chunk, read_ave_time  # noqa: E402
+from analysis.dem.launch import LammpsRunError  # noqa: E402
 from analysis.scenes import cases_from_config, validate_config  # noqa: E402
 
 RESULTS = ROOT / "bench" / "results"
@@ -192,7 +192,7 @@ def run_spec(spec: dict, force: bool = False, keep_raw: bool = False) -> dict:
             com = read_ave_time(out / "com.txt")
             record["com"] = {k: com[k].tolist() for k in ("t", "x_com", "v_com", "ke", "stage")}
             if s["profiles_every_s"] is not None:
-                from analysis.postprocess import in_situ_profiles
+                from analysis.post.to_hdf5 import in_situ_profiles
 
                 p = in_situ_profiles(case, out, folder / "layer.json")
                 record["profiles"] = {"y": p["y"].tolist(), "time": p["time"].tolist(), "vx": p["vx"].tolist()}
@@ -218,7 +218,7 @@ def run_spec(spec: dict, force: bool = False, keep_raw: bool = False) -> dict:
 
 def _time_dump_analysis(case, out: Path, layer_json: Path) -> dict:
     """Time the dump + MDAnalysis route to the depth profiles (vs the in-situ one)."""
-    from analysis.postprocess import dump_depth_profiles
+    from analysis.post.to_hdf5 import dump_depth_profiles
 
     t0, c0 = time.monotonic(), time.process_time()
     dump_depth_profiles(case, out, layer_json, out / "profiles_dump.h5")

@@ -31,7 +31,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from analysis.decks import steps, time_step  # noqa: E402
+from analysis.dem.decks import steps, time_step  # noqa: E402
 from analysis.scenes import cases_from_config, load_config  # noqa: E402
 
 

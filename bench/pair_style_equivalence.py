@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/pair_style_equivalence.py [--steps 3000] [--repeats 3]
 
-Mapping (analysis.contact docstring, from PairGranHertzHistory::compute):
+Mapping (analysis.dem.contact docstring, from PairGranHertzHistory::compute):
 F_n = a (Kn δ - m_eff γ_n δ'), F_t = -a (Kt Δs + m_eff γ_t v_t), a = sqrt(δ R_eff), so
 Kn = 4/3 E_eff, Kt = k_t (paper), γ_n = η_n0 (viscoelastic), γ_t = 0, xmu = μ_gg, dampflag 0.
 
@@ -30,9 +30,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from analysis.contact import ContactModel  # noqa: E402
-from analysis.lammps_runtime import lmp_executable  # noqa: E402
-from analysis.restitution import run_two_grain, template_environment  # noqa: E402
+from analysis.dem.contact import ContactModel  # noqa: E402
+from analysis.dem.lammps_runtime import lmp_executable  # noqa: E402
+from analysis.dem.restitution import run_two_grain, template_environment  # noqa: E402
 
 D = 0.1
 STYLES = ("granular", "gran/hertz/history")

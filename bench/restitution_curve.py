@@ -20,8 +20,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from analysis.contact import ContactModel  # noqa: E402
-from analysis.restitution import C1, C2, ode_restitution, run_two_grain  # noqa: E402
+from analysis.dem.contact import ContactModel  # noqa: E402
+from analysis.dem.restitution import C1, C2, ode_restitution, run_two_grain  # noqa: E402
 
 D_MEAN = 0.1
 VELOCITIES = [0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0]

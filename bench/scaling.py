@@ -6,7 +6,7 @@
 
 Proposed default fidelity (E = 1.31e10 Pa, dt_factor 40), 20 deg slope, 4 s of flow.  The
 fit: cpu_flow = c_as * atoms * steps, atoms = a_hw * h_d * W_d + a_w * W_d,
-steps = duration / dt (the constants go to analysis/stability.py).
+steps = duration / dt (the constants go to analysis/dem/stability.py).
 """
 from __future__ import annotations
 

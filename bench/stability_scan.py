@@ -6,7 +6,7 @@
 
 Each run: a loose 16 d wide layer settles (at most SETTLE_S after the fall),
 flows SLOPE_S on a 24 deg slope, then FLAT_S on the flat plane.  Decks are the
-project's (analysis.decks), run by hand in WORK/stability/<key>/ so that the
+project's (analysis.dem.decks), run by hand in WORK/stability/<key>/ so that the
 output of a failed run stays for the classification.  Criteria (each reported
 separately in the csv):
 
@@ -36,10 +36,10 @@ from pathlib import Path
 import numpy as np
 
 import lro_bench as b
-from analysis import decks, stages
-from analysis.grains import max_overlap
-from analysis.lammps_output import read_ave_time, read_log
-from analysis.lammps_runtime import lmp_executable
+from analysis.dem import decks, stages
+from analysis.dem.grains import max_overlap
+from analysis.dem.lammps_output import read_ave_time, read_log
+from analysis.dem.lammps_runtime import lmp_executable
 
 OUT = b.WORK / "stability"
 RECORDS = b.RESULTS / "stability_runs"
@@ -323,7 +323,7 @@ def _plot(rows):
                 kind = next(k for k in ("settle", "flat_ke", "overlap") if r[k])
             m, c = style[kind]
             ax.scatter(r["dt_factor"], r["E"], marker=m, color=c, s=60, label=kind)
-        from analysis.stability import max_stable_dt_factor
+        from analysis.dem.stability import max_stable_dt_factor
 
         Es = np.geomspace(min(E_VALUES) / 1.5, max(E_VALUES) * 1.5, 50)
         ax.plot([max_stable_dt_factor(E, h) for E in Es], Es, "k--", lw=1, label="max stable dt_factor (fit)")

@@ -1,4 +1,4 @@
-"""mu(I) calibration (analysis.calibration) on synthetic steady profiles from theory."""
+"""mu(I) calibration (analysis.science.calibration) on synthetic steady profiles from theory."""
 from __future__ import annotations
 
 import json
@@ -12,7 +12,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent / "fixtures"))
 
 import theory  # noqa: E402
-from analysis import calibration as cal  # noqa: E402
+from analysis.science import calibration as cal  # noqa: E402
 from make_fixtures import D, G, RHO_P, TRUE_RHEOLOGY, steady_case  # noqa: E402
 
 THETAS = (17.0, 18.0, 19.0, 20.0, 22.0)

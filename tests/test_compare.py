@@ -1,4 +1,4 @@
-"""DEM-vs-theory comparisons (analysis.compare) on synthetic inputs with known errors."""
+"""DEM-vs-theory comparisons (analysis.science.compare) on synthetic inputs with known errors."""
 from __future__ import annotations
 
 import math
@@ -11,7 +11,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent / "fixtures"))
 
 import theory  # noqa: E402
-from analysis import compare  # noqa: E402
+from analysis.science import compare  # noqa: E402
 from make_fixtures import D, G, TRUE_RHEOLOGY, acceleration_case, runout_case  # noqa: E402
 
 RH = TRUE_RHEOLOGY

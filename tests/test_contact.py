@@ -1,11 +1,11 @@
-"""Unit tests of analysis.contact: LAMMPS numbers against the paper's Eq. 2 by hand."""
+"""Unit tests of analysis.dem.contact: LAMMPS numbers against the paper's Eq. 2 by hand."""
 import dataclasses
 import math
 
 import pytest
 
-from analysis.contact import ContactModel, disk_mass
-from analysis.restitution import template_environment
+from analysis.dem.contact import ContactModel, disk_mass
+from analysis.dem.restitution import template_environment
 
 E, NU, RHO, D = 1.31e10, 0.235, 2500.0, 0.1
 

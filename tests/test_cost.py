@@ -1,7 +1,7 @@
 """Run-time requests for SLURM, from the measured cost model."""
 import pytest
 
-from analysis.cost import cpu_seconds, runtime_minutes
+from analysis.dem.cost import cpu_seconds, runtime_minutes
 from analysis.scenes import cases_from_config, load_config, validate_config
 
 

@@ -3,7 +3,7 @@ import re
 
 import pytest
 
-from analysis import decks
+from analysis.dem import decks
 from analysis.scenes import cases_from_config, validate_config
 
 

@@ -1,4 +1,4 @@
-"""Field-data comparison (analysis.field, analysis.field_figures, workflow/rules/field.smk).
+"""Field-data comparison (analysis.science.field, analysis.science.field_figures, workflow/rules/field.smk).
 
 Data: Mitchell, McDougall et al., Landslides (2020), PRE-RA repository (GPL-3.0);
 see data/field/SOURCE.md.  Expected values are computed here with plain math.
@@ -18,8 +18,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from analysis import field
-from analysis.field_figures import field_outputs, plot_fig6, plot_fig7
+from analysis.science import field
+from analysis.science.field_figures import field_outputs, plot_fig6, plot_fig7
 
 ROOT = Path(__file__).resolve().parent.parent
 TABLE = ROOT / "data" / "field" / "canadian_rock_avalanches.csv"

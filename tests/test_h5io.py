@@ -3,7 +3,7 @@ import h5py
 import numpy as np
 import pytest
 
-from analysis import h5io
+from analysis.post import h5io
 
 
 def test_com_round_trip_with_units_and_attributes(tmp_path):

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from analysis.lammps_output import marker, read_ave_chunk, read_ave_time, read_log
+from analysis.dem.lammps_output import marker, read_ave_chunk, read_ave_time, read_log
 
 AVE_TIME = """# Time-averaged data for fix com_series
 # TimeStep v_t v_x_com v_v_com v_ke v_stage

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from analysis import packing
+from analysis.dem import packing
 
 
 @pytest.mark.parametrize("h_d, width_d, seed", [(12, 16, 1), (24, 48, 7), (48, 20, 3)])

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from analysis.contact import ContactModel
-from analysis.restitution import (brilliantov_c1, brilliantov_restitution, measure_restitution,
+from analysis.dem.contact import ContactModel
+from analysis.dem.restitution import (brilliantov_c1, brilliantov_restitution, measure_restitution,
                                   ode_restitution, restitution_curve, run_two_grain)
 
 pytestmark = pytest.mark.lammps

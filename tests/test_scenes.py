@@ -4,6 +4,7 @@ import copy
 import pytest
 from snakemake_interface_common.exceptions import WorkflowError
 
+from analysis.dem.stability import validate_config as validate_numerics
 from analysis.scenes import cases_from_config, packings_from_cases, validate_config
 
 BASE = {
@@ -97,7 +98,7 @@ UNSTABLE = {"fidelities": {"f": {"E": 1.31e10, "dt_factor": 400}},
 
 def test_setting_outside_the_stable_map_is_refused_naming_the_values():
     with pytest.raises(ValueError) as err:
-        validate_config(UNSTABLE)
+        validate_numerics(UNSTABLE)
     text = str(err.value)
     assert "scenes.s (fidelity 'f', h_d = 24)" in text and "dt_factor = 400" in text
     assert "allow_unstable" in text
@@ -105,5 +106,5 @@ def test_setting_outside_the_stable_map_is_refused_naming_the_values():
 
 def test_allow_unstable_runs_with_a_loud_warning(capsys):
     with pytest.warns(UserWarning, match="dt_factor = 400"):
-        validate_config({**UNSTABLE, "allow_unstable": True})
+        validate_numerics({**UNSTABLE, "allow_unstable": True})
     assert "WARNING (allow_unstable: true)" in capsys.readouterr().err

@@ -1,11 +1,11 @@
-"""analysis.stability: the measured stability map, check_numerics and the CPU-time predictor."""
+"""analysis.dem.stability: the measured stability map, check_numerics and the CPU-time predictor."""
 from __future__ import annotations
 
 import math
 
 import pytest
 
-from analysis import stability as st
+from analysis.dem import stability as st
 
 PAPER_E = 1.31e10
 

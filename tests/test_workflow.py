@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import yaml
 
-from analysis import h5io
-from analysis.decks import deck_hash
-from analysis.lammps_output import marker, read_log
+from analysis.post import h5io
+from analysis.dem.decks import deck_hash
+from analysis.dem.lammps_output import marker, read_log
 
 from snake_helpers import TINY, run_snakemake
 

@@ -3,7 +3,7 @@
 #   snakemake --profile profiles/slurm --configfile config/paper.yaml
 # Each LAMMPS run (rules settle and run_flow) becomes one SLURM job with
 # `ranks` MPI tasks (config key `ranks`, resources.tasks) and a runtime from the
-# cost model (analysis/cost.py); deck rendering, post-processing and figures
+# cost model (analysis/dem/cost.py); deck rendering, post-processing and figures
 # are local rules and never reach the queue.
 executor: slurm
 jobs: 50                      # jobs in the queue at once

@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analysis import h5io
-from analysis.lammps_output import read_log
+from analysis.post import h5io
+from analysis.dem.lammps_output import read_log
 
 pytestmark = pytest.mark.slurm
 

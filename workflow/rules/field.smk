@@ -5,7 +5,7 @@
 # FIELD_TARGETS lists its outputs (for `rule all`).
 from pathlib import Path
 
-from analysis.field import DEFAULT_ALPHA_THR as FIELD_ALPHA_THR, DEFAULT_MU0 as FIELD_MU0
+from analysis.science.field import DEFAULT_ALPHA_THR as FIELD_ALPHA_THR, DEFAULT_MU0 as FIELD_MU0
 
 FIELD_TABLE = Path(workflow.basedir) / "data/field/canadian_rock_avalanches.csv"
 
@@ -13,7 +13,7 @@ FIELD_TABLE = Path(workflow.basedir) / "data/field/canadian_rock_avalanches.csv"
 rule field_figures:
     input:
         table=FIELD_TABLE,
-        code=[Path(workflow.basedir) / "analysis" / name for name in ("field.py", "field_figures.py")],
+        code=[Path(workflow.basedir) / "analysis" / "science" / name for name in ("field.py", "field_figures.py")],
     output:
         fig6=report(
             "results/figures/fig6_runout_vs_volume.png",
@@ -28,7 +28,7 @@ rule field_figures:
         csv="results/tables/field_runout_errors.csv",
         md="results/tables/field_runout_errors.md",
     params:
-        # The paper's values; the config schema has no key for them (see analysis/field.py).
+        # The paper's values; the config schema has no key for them (see analysis/science/field.py).
         mu0=FIELD_MU0,
         alpha_thr=FIELD_ALPHA_THR,
     conda:

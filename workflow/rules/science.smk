@@ -1,8 +1,8 @@
 # Science: calibration of mu(I) from the steady scene and Figures 3-5 of the paper
 # (DEM against theory).  Every target is asked for only when the scenes it needs are
 # in the config: `science_outputs()` lists them (add it to `rule all`).  Which case
-# feeds which figure: analysis.figures.select_cases (uses CASES from common.smk).
-from analysis.figures import case_paths, provenance_of, science_targets, select_cases
+# feeds which figure: select_cases in common.smk.
+
 
 SCIENCE = select_cases(CASES.values())
 SCIENCE_DEC = [SCIENCE["deceleration"]] if SCIENCE["deceleration"] is not None else []

@@ -1,6 +1,10 @@
 """Send a script's output to its rule's ``log:`` file (snakemake-workflows style)."""
 import contextlib
+import os
 import sys
+
+# Figures are written to files: no display needed (notebooks keep their inline backend).
+os.environ.setdefault("MPLBACKEND", "Agg")
 
 
 @contextlib.contextmanager

@@ -1,8 +1,8 @@
-"""Shim: steady cases -> rheology.json + mu(I) figure (analysis.figures.make_calibration)."""
+"""Shim: steady cases -> rheology.json + mu(I) figure (analysis.science.figures.make_calibration)."""
 import sys; sys.path.insert(0, snakemake.scriptdir)  # noqa: E702,F821
 from _log import logged  # noqa: E402
 
-from analysis.figures import make_calibration  # noqa: E402
+from analysis.science.figures import make_calibration  # noqa: E402
 
 sm = snakemake  # noqa: F821
 with logged(sm):

@@ -1,8 +1,8 @@
-"""Shim: raw LAMMPS output of one case -> HDF5 (analysis.postprocess.depth_profiles)."""
+"""Shim: raw LAMMPS output of one case -> HDF5 (analysis.post.to_hdf5.depth_profiles)."""
 import sys; sys.path.insert(0, snakemake.scriptdir)  # noqa: E702,F821
 from _log import logged  # noqa: E402
 
-from analysis.postprocess import depth_profiles  # noqa: E402
+from analysis.post.to_hdf5 import depth_profiles  # noqa: E402
 
 with logged(snakemake):  # noqa: F821
     depth_profiles(snakemake.params.case, snakemake.input.raw, snakemake.input.layer, snakemake.output[0])  # noqa: F821

@@ -1,8 +1,8 @@
-"""Shim: field table -> Figures 6-7 and the runout error table (analysis.field_figures.field_outputs)."""
+"""Shim: field table -> Figures 6-7 and the runout error table (analysis.science.field_figures.field_outputs)."""
 import sys; sys.path.insert(0, snakemake.scriptdir)  # noqa: E702,F821
 from _log import logged  # noqa: E402
 
-from analysis.field_figures import field_outputs  # noqa: E402
+from analysis.science.field_figures import field_outputs  # noqa: E402
 
 with logged(snakemake):  # noqa: F821
     field_outputs(

@@ -1,8 +1,8 @@
-"""Shim: Figure 3, v_COM(t) DEM vs Eq. 11 vs full series + error table (analysis.figures.make_figure3)."""
+"""Shim: Figure 3, v_COM(t) DEM vs Eq. 11 vs full series + error table (analysis.science.figures.make_figure3)."""
 import sys; sys.path.insert(0, snakemake.scriptdir)  # noqa: E702,F821
 from _log import logged  # noqa: E402
 
-from analysis.figures import make_figure3  # noqa: E402
+from analysis.science.figures import make_figure3  # noqa: E402
 
 sm = snakemake  # noqa: F821
 with logged(sm):

@@ -1,8 +1,8 @@
-"""Shim: Figure 5, flat-plane distance vs exit kinetic energy + table (analysis.figures.make_figure5)."""
+"""Shim: Figure 5, flat-plane distance vs exit kinetic energy + table (analysis.science.figures.make_figure5)."""
 import sys; sys.path.insert(0, snakemake.scriptdir)  # noqa: E702,F821
 from _log import logged  # noqa: E402
 
-from analysis.figures import make_figure5  # noqa: E402
+from analysis.science.figures import make_figure5  # noqa: E402
 
 sm = snakemake  # noqa: F821
 with logged(sm):

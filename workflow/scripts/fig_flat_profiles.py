@@ -1,8 +1,8 @@
-"""Shim: Figure 4, velocity profiles on the flat plane (analysis.figures.make_figure4)."""
+"""Shim: Figure 4, velocity profiles on the flat plane (analysis.science.figures.make_figure4)."""
 import sys; sys.path.insert(0, snakemake.scriptdir)  # noqa: E702,F821
 from _log import logged  # noqa: E402
 
-from analysis.figures import make_figure4  # noqa: E402
+from analysis.science.figures import make_figure4  # noqa: E402
 
 sm = snakemake  # noqa: F821
 with logged(sm):

@@ -1,6 +1,6 @@
 """What a LAMMPS run will cost, before running it (SLURM ``runtime``, planning).
 
-The CPU time comes from the fit of measured runs in :mod:`analysis.stability`
+The CPU time comes from the fit of measured runs in :mod:`analysis.dem.stability`
 (``predict_cpu_seconds``: grains x steps x a cost per atom-step that grows
 slightly with the time step; ``bench/scaling.py``, docs/performance.md);
 the duration is the stage's *upper bound* (``duration_s`` on the slope plus
@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import math
 
-from analysis import decks
+from analysis.dem import decks
 from analysis.scenes import Case
-from analysis.stability import predict_cpu_seconds
+from analysis.dem.stability import predict_cpu_seconds
 
 MPI_EFFICIENCY = 0.75  # measured: 2 ranks ran a case ~1.8x faster for ~10 % more CPU
 

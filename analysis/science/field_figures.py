@@ -1,4 +1,4 @@
-"""Figures 6 and 7 of Parez & Aharonov (2015) redrawn for a field table (``analysis.field``).
+"""Figures 6 and 7 of Parez & Aharonov (2015) redrawn for a field table (``analysis.science.field``).
 
 Figure 6: runout L against volume V (log-log): observations, Eq. 24, the rigid-block term
 H/mu0, Scheidegger's (1973) volume regression, and the paper's 2 R_f(V) line.

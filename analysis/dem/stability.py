@@ -224,3 +224,43 @@ def predict_settle_cpu_seconds(h_d: float, width_d: float, E: float, dt_factor: 
                                rho_p: float = 2500.0, pair_style: str = "granular") -> float:
     """Typical CPU seconds of settling an h_d x width_d packing (upper bound: 30 s + fall time)."""
     return predict_cpu_seconds(h_d, width_d, SETTLE_S0 + SETTLE_S_PER_D2 * h_d**2, E, dt_factor, d, rho_p, pair_style)
+
+
+def check_cases(config: dict, cases) -> list[str]:
+    """Refuse numerical settings outside the measured stable region (analysis.dem.stability).
+
+    Returns the problems found; raises ValueError naming the scene, fidelity and
+    offending values unless ``allow_unstable: true``, in which case it warns loudly.
+    """
+    import sys
+    import warnings
+
+    problems: list[str] = []
+    seen = set()
+    for case in cases:
+        key = (case.scene, case.fidelity, case.h_d)
+        if key in seen:
+            continue
+        seen.add(key)
+        num = case.numerics
+        for text in check_numerics(num["E"], num["dt_factor"], case.h_d, num["max_overlap_d"],
+                                   d=case.material["d"], rho_p=case.material["rho_p"]):
+            problems.append(f"scenes.{case.scene} (fidelity '{case.fidelity}', h_d = {case.h_d:g}): {text}")
+    if problems and not config.get("allow_unstable", False):
+        raise ValueError("numerical settings outside the measured stable region:\n  - "
+                         + "\n  - ".join(problems)
+                         + "\n(set allow_unstable: true to run them anyway, with a warning)")
+    for text in problems:
+        message = f"WARNING (allow_unstable: true): {text}"
+        warnings.warn(message, stacklevel=2)
+        print(message, file=sys.stderr)
+    return problems
+
+
+def validate_config(config: dict) -> dict:
+    """:func:`analysis.scenes.validate_config` (schema, semantics), then :func:`check_cases`."""
+    from analysis.scenes import cases_from_config, validate_config as validate_scenes
+
+    config = validate_scenes(config)
+    check_cases(config, cases_from_config(config))
+    return config

@@ -11,10 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import decks, packing
-from analysis.grains import layer_geometry, max_overlap
-from analysis.lammps_output import read_ave_time
-from analysis.run import LammpsRunError, check_overlap, publish, publish_dir, run_deck, write_json
+from analysis.dem import decks, packing
+from analysis.dem.grains import layer_geometry, max_overlap
+from analysis.dem.lammps_output import read_ave_time
+from analysis.dem.launch import LammpsRunError, check_overlap, publish, publish_dir, run_deck, write_json
 from analysis.scenes import Case
 
 

@@ -16,8 +16,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from analysis.lammps_output import read_log
-from analysis.lammps_runtime import lmp_executable, mpirun_executable
+from analysis.dem.lammps_output import read_log
+from analysis.dem.lammps_runtime import lmp_executable, mpirun_executable
 
 
 class LammpsRunError(RuntimeError):

@@ -1,23 +1,18 @@
 """Figures 3-5 of Parez & Aharonov (2015) and the mu(I) calibration figure, DEM against theory.
 
-Each function takes loaded data (``analysis.h5io.read``) and a ``theory.Rheology`` and
+Each function takes loaded data (``analysis.post.h5io.read``) and a ``theory.Rheology`` and
 returns a matplotlib Figure whose footer names the scene, fidelity and numerics that
 produced it (from the HDF5 attributes).  Nothing here reads the config.
 """
 from __future__ import annotations
 
 import math
-import sys
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-if "ipykernel" not in sys.modules:  # scripts and the workflow: no display; notebooks keep inline
-    matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-import theory  # noqa: E402
-from analysis import compare  # noqa: E402
+import theory
+from analysis.science import compare
 
 
 def provenance(attrs_list) -> str:
@@ -145,7 +140,7 @@ def figure5(cases, rh: theory.Rheology, solver=True):
 
 def figure_mu_of_I(cal, cases):
     """mu(I): bulk points per depth (small), per-case means with errors, Eq. 5 fit, saturating fit."""
-    from analysis.calibration import mu_saturating
+    from analysis.science.calibration import mu_saturating
 
     fig, ax = plt.subplots(figsize=(5.8, 4.6))
     colors = plt.cm.coolwarm(np.linspace(0, 1, max(len(cases), 1)))
@@ -179,13 +174,13 @@ def figure_mu_of_I(cal, cases):
 
 # ----------------------------------------------------------------------------- file-level entry points
 def _load(paths):
-    from analysis.h5io import read
+    from analysis.post.h5io import read
 
     return [read(p) for p in paths]
 
 
 def _rheology(path):
-    from analysis.calibration import load_rheology
+    from analysis.science.calibration import load_rheology
 
     return load_rheology(path)
 
@@ -194,7 +189,7 @@ def make_calibration(com_paths, profile_paths, json_path, figure_path, table_pat
     """Calibrate mu(I) from steady cases; write rheology.json, the mu(I) figure and a per-case table."""
     import json
 
-    from analysis.calibration import calibrate_files
+    from analysis.science.calibration import calibrate_files
 
     cal, cases = calibrate_files(list(zip(com_paths, profile_paths)))
     with open(json_path, "w") as fh:
@@ -220,7 +215,7 @@ def make_figure3(com_paths, rheology_path, figure_path, csv_path, md_path):
 
 
 def make_figure4(com_path, profile_path, rheology_path, figure_path):
-    from analysis.h5io import read
+    from analysis.post.h5io import read
 
     rh = _rheology(rheology_path)
     com, _ = read(com_path)
@@ -250,57 +245,3 @@ def make_figure5(com_paths, rheology_path, figure_path, csv_path, md_path):
 
 
 # ----------------------------------------------------------------------------- workflow selection
-def _has_profiles(case) -> bool:
-    return case.outputs.get("profiles_every_s") is not None
-
-
-def select_cases(cases) -> dict:
-    """Which configured cases (``analysis.scenes.Case``) feed which science target.
-
-    steady: steady-scene cases with profiles (calibration); acceleration: Figure 3;
-    deceleration: the thickest deceleration case with profiles (Figure 4) or None;
-    runout: every slope+flat case with H_com of the runout and deceleration scenes (Figure 5).
-    """
-    cases = list(cases)
-    by = lambda scene: [c for c in cases if c.scene == scene]  # noqa: E731
-    dec = [c for c in by("deceleration") if c.has_flat and _has_profiles(c)]
-    return {
-        "steady": [c for c in by("steady") if _has_profiles(c)],
-        "acceleration": by("acceleration"),
-        "deceleration": max(dec, key=lambda c: (c.h_d, c.H_com or 0.0)) if dec else None,
-        "runout": [c for s in ("runout", "deceleration") for c in by(s) if c.has_flat and c.H_com is not None],
-    }
-
-
-def case_paths(cases, name) -> list[str]:
-    """results/<scene>/<case>/<name> for each case (None entries skipped)."""
-    return [f"results/{c.scene}/{c.name}/{name}" for c in cases if c is not None]
-
-
-def science_targets(sel: dict) -> list[str]:
-    """Figure and table paths for the scenes present; nothing without >= 2 steady angles."""
-    if len({c.theta for c in sel["steady"]}) < 2:
-        return []
-    out = ["results/calibration/rheology.json", "results/figures/mu_of_I.png"]
-    if sel["acceleration"]:
-        out += ["results/figures/fig3_com_velocity.png", "results/tables/fig3_errors.csv",
-                "results/tables/fig3_errors.md"]
-    if sel["deceleration"] is not None:
-        out += ["results/figures/fig4_flat_profiles.png"]
-    if sel["runout"]:
-        out += ["results/figures/fig5_flat_distance.png", "results/tables/fig5_runout.csv",
-                "results/tables/fig5_runout.md"]
-    return out
-
-
-def provenance_of(cases) -> str:
-    """Which config produced a figure, for its report caption (a params entry of the rule)."""
-    cases = [c for c in cases if c is not None]
-    parts = []
-    for scene in dict.fromkeys(c.scene for c in cases):
-        cs = [c for c in cases if c.scene == scene]
-        fids = {c.fidelity: c.numerics for c in cs}
-        fid = "; ".join(f"fidelity '{n}' (E = {num.get('E', 'default')} Pa, dt_factor {num.get('dt_factor', 'default')})"
-                        for n, num in fids.items())
-        parts.append(f"scene '{scene}' [{', '.join(c.name for c in cs)}], {fid}")
-    return "; ".join(parts) or "no cases"

@@ -8,7 +8,7 @@ Independent predictions for ``damping="viscoelastic"``:
 
 * :func:`brilliantov_restitution` -- the expansion of Ramírez, Pöschel, Brilliantov &
   Schwager (PRE 60, 4465, 1999) :math:`e = 1 - C_1 A\alpha^{2/5}v^{1/5} + C_2 A^2\alpha^{4/5}v^{2/5}`
-  with :math:`C_1 = 1.15344`, :math:`C_2 = 0.79826` (A, α: :mod:`analysis.contact`).
+  with :math:`C_1 = 1.15344`, :math:`C_2 = 0.79826` (A, α: :mod:`analysis.dem.contact`).
 * :func:`ode_restitution` -- direct integration of
   :math:`m_{\rm eff}\ddot\xi = -k\sqrt\xi\,(\xi + A\dot\xi)` with SciPy (no LAMMPS),
   ending when ξ returns to 0 (LAMMPS has no ``limit_damping`` here either).
@@ -24,10 +24,10 @@ from pathlib import Path
 import numpy as np
 from jinja2 import Environment, FileSystemLoader, StrictUndefined
 
-from analysis.contact import ContactModel, _beta, disk_mass
-from analysis.lammps_runtime import lmp_executable
+from analysis.dem.contact import ContactModel, _beta, disk_mass
+from analysis.dem.lammps_runtime import lmp_executable
 
-TEMPLATE_DIR = Path(__file__).resolve().parent.parent / "lammps_inputs"
+TEMPLATE_DIR = Path(__file__).resolve().parents[2] / "lammps_inputs"
 
 C1 = 1.15344
 C2 = 0.79826

@@ -1,7 +1,7 @@
 """DEM against theory: COM velocity (Eq. 11 and full series), flat-plane distance (Eqs. 18, 19,
 numerical solver) and the maximum COM velocity (Eq. 25).
 
-Every function takes arrays loaded from ``com.h5`` / ``profiles.h5`` (``analysis.h5io.read``),
+Every function takes arrays loaded from ``com.h5`` / ``profiles.h5`` (``analysis.post.h5io.read``),
 their attributes and a ``theory.Rheology``.  Theory is evaluated with the measured settled
 thickness ``attrs["h"]`` [m], grain size ``attrs["d"]`` [m], ``attrs["theta"]`` [deg] and
 ``attrs["g"]``.  Relative errors are L2 ratios over a time window,
@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 import theory
-from analysis.h5io import STAGE_FLAT, STAGE_SLOPE
+from analysis.post.h5io import STAGE_FLAT, STAGE_SLOPE
 
 FULL_MODES = 50
 
@@ -228,7 +228,7 @@ def exit_profile(prof, attrs, t_switch) -> dict:
     The flowing layer dilates: its free surface y_top (half bulk solid fraction) lies above
     the settled one.  Depth is rescaled as y' = h (y - y_top)/(h - y_top).
     """
-    from analysis.calibration import free_surface
+    from analysis.science.calibration import free_surface
 
     t = np.asarray(prof["time"], float)
     i = int(np.argmin(np.abs(t - t_switch)))

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from analysis.packing import TYPE_BASE, TYPE_FLOW
+from analysis.dem.packing import TYPE_BASE, TYPE_FLOW
 
 
 def open_dump(path, dt: float = 1.0):

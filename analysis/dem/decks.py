@@ -14,10 +14,10 @@ from pathlib import Path
 
 import jinja2
 
-from analysis.contact import ContactModel
+from analysis.dem.contact import ContactModel
 from analysis.scenes import Case
 
-TEMPLATES = Path(__file__).resolve().parent.parent / "lammps_inputs"
+TEMPLATES = Path(__file__).resolve().parents[2] / "lammps_inputs"
 
 # Settling: at rest when the kinetic energy per unit mass of the flowing grains
 # is below KE_SETTLED_GD * g * d (rms speed ~ 1.4 mm/s for d = 0.1 m) ...

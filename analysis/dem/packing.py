@@ -170,7 +170,7 @@ def write_lammps_data(p: Packing, path, rho_p: float) -> None:
     """
     n = p.x.size
     lines = [
-        "LAMMPS data file: loose packing of 2-D disks (longrunout analysis.packing)",
+        "LAMMPS data file: loose packing of 2-D disks (longrunout analysis.dem.packing)",
         "",
         f"{n} atoms",
         "2 atom types",

@@ -62,7 +62,7 @@ Normal damping -> ``damping viscoelastic`` with ``damp`` = :math:`\eta_{n0}`
     :math:`C_1` follows from first-order perturbation:
     :math:`\Delta E = 2c\int_0^{\xi_m}\xi^{1/2}\dot\xi\,d\xi` on the elastic trajectory gives
     :math:`C_1 = 2\,(5/4)^{3/5}\cdot\frac25B(\frac35,\frac32) = 1.15344`
-    (:func:`analysis.restitution.brilliantov_c1`).  For the defaults,
+    (:func:`analysis.dem.restitution.brilliantov_c1`).  For the defaults,
     :math:`A\alpha^{2/5} = 0.1302` (s/m)^{1/5}: e ≈ 0.86 at 1 m/s.
 
 ``damping coeff_restitution`` alternative

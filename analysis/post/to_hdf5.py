@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import h5io
-from analysis.decks import time_step
-from analysis.lammps_output import read_ave_chunk, read_ave_time
+from analysis.post import h5io
+from analysis.dem.decks import time_step
+from analysis.dem.lammps_output import read_ave_chunk, read_ave_time
 from analysis.scenes import Case
 
 
@@ -81,8 +81,8 @@ def depth_profiles(case: Case, lammps_dir, layer_json, out) -> None:
 
 def dump_depth_profiles(case: Case, lammps_dir, layer_json, out) -> None:
     """Write ``profiles_dump.h5`` from the per-atom dump, read with MDAnalysis."""
-    from analysis.dump_profiles import DepthProfiles
-    from analysis.grains import open_dump
+    from analysis.post.dump_profiles import DepthProfiles
+    from analysis.dem.grains import open_dump
 
     layer, run = _load(lammps_dir, layer_json)
     dt = time_step(case.material, case.numerics)

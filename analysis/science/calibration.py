@@ -378,7 +378,7 @@ def calibrate(cases: list[SteadyCase], tol_linear=0.01) -> Calibration:
 
 def calibrate_files(pairs, **kw) -> tuple[Calibration, list[SteadyCase]]:
     """Calibrate from a list of (com.h5, profiles.h5) paths."""
-    from analysis.h5io import read
+    from analysis.post.h5io import read
 
     cases = []
     for com_path, prof_path in pairs:
