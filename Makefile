@@ -16,7 +16,10 @@ $(STAMP): pyproject.toml
 	@$(BIN)/pip install --quiet -e ".[test,slurm]" > $(VENV)/pip.log 2>&1 || { cat $(VENV)/pip.log; exit 1; }
 	@touch $(STAMP)
 
+# A run killed by SIGKILL or a power loss leaves Snakemake's lock: recover it when no
+# snakemake works here any more (workflow/tools/recover_lock.py says so when it does).
 run: venv
+	@$(BIN)/python workflow/tools/recover_lock.py
 	$(BIN)/snakemake -j$(CORES)
 
 test: venv
