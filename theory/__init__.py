@@ -4,6 +4,8 @@ granular mechanics" (Front. Phys. 3:80): equations in, numbers out.
 Modules: rheology (Eqs. 4-6, 9), series (Eq. 8, Table 1, Eqs. 10-11), slope (Eqs. 12-15),
 flat (Eqs. 16-19), runout (Eqs. 20-25), solver (independent numerical PDE solver).
 SI units; angles in degrees; y is depth below the free surface.
+Extension beyond the paper: Navier basal slip, Rheology(slip_length_d=...) (docs/theory_slip.md),
+honoured by the series, steady state and solve_slope.
 """
 from .flat import braking_distance, flat_distance, flat_distance_profile, flat_transient_time, layer_distance, lock_delay
 from .rheology import B_coefficient, C_coefficient, Rheology, diffusivity
@@ -13,6 +15,7 @@ from .runout import (
     com_runout,
     com_runout_limit,
     eq20_prefactor,
+    eq25_plug_prefactor,
     eq25_prefactor,
     max_com_velocity,
     runout,
@@ -21,11 +24,13 @@ from .runout import (
 from .series import (
     ModeSeries,
     acceleration_time,
+    basal_slip_velocity,
     com_velocity,
     kappa,
     mode_series,
     mode_shapes,
     series_coefficients,
+    steady_com_velocity,
     steady_profile,
     steady_velocity_scale,
     velocity_profile,
@@ -46,6 +51,7 @@ from .solver import FlatSolution, SlopeSolution, solve_flat, solve_slope
 __all__ = [
     "Rheology", "B_coefficient", "C_coefficient", "diffusivity",
     "kappa", "acceleration_time", "steady_profile", "steady_velocity_scale", "velocity_profile",
+    "steady_com_velocity", "basal_slip_velocity",
     "com_velocity", "mode_series", "mode_shapes", "series_coefficients", "ModeSeries",
     "slope_exit_time", "slope_exit_time_short", "slope_exit_time_steady", "exit_velocity_profile",
     "exit_surface_velocity", "exit_kinetic_energy", "exit_kinetic_energy_steady",
@@ -53,6 +59,6 @@ __all__ = [
     "flat_distance", "flat_distance_profile", "flat_transient_time", "layer_distance", "lock_delay",
     "braking_distance",
     "com_runout", "com_runout_limit", "ComRunout", "Runout", "spread_length", "runout",
-    "max_com_velocity", "eq20_prefactor", "eq25_prefactor",
+    "max_com_velocity", "eq20_prefactor", "eq25_prefactor", "eq25_plug_prefactor",
     "solve_slope", "solve_flat", "SlopeSolution", "FlatSolution",
 ]

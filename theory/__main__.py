@@ -24,6 +24,9 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--theta", type=float, required=True, help="slope angle theta [deg]")
     v.add_argument("--mu0", type=float, default=0.55, help="friction coefficient mu0 (default 0.55)")
     v.add_argument("--g", type=float, default=9.81, help="gravity g [m/s^2] (default 9.81)")
+    v.add_argument("--approximation", choices=("one_mode", "plug"), default="one_mode",
+                   help="prefactor: one_mode = the paper's 1.25 (default), "
+                        "plug = sqrt(2), the full series' t_s << T limit")
     v.add_argument("--json", action="store_true", help="print JSON")
     return p
 
@@ -40,8 +43,9 @@ def main(argv=None) -> int:
                     f"Heim H/L   = {res.heim_ratio:.3f}\n"
                     f"spread R_f = {res.R_f:.1f} m   (alpha_thr = {a.alpha_thr:g} deg)")
         else:
-            vm = max_com_velocity(a.H, a.theta, mu0=a.mu0, g=a.g)
-            out = {"H_m": a.H, "theta_deg": a.theta, "mu0": a.mu0, "g_m_s2": a.g, "v_max_m_s": vm}
+            vm = max_com_velocity(a.H, a.theta, mu0=a.mu0, g=a.g, approximation=a.approximation)
+            out = {"H_m": a.H, "theta_deg": a.theta, "mu0": a.mu0, "g_m_s2": a.g,
+                   "approximation": a.approximation, "v_max_m_s": vm}
             text = f"v_max = {vm:.2f} m/s  ({vm * 3.6:.1f} km/h) for H = {a.H:g} m, theta = {a.theta:g} deg, mu0 = {a.mu0:g}"
     except ValueError as exc:
         p.exit(2, f"{p.prog}: error: {exc}\n")

@@ -14,13 +14,17 @@ import numpy as np
 from scipy import special
 
 from . import _checks as ck
-from .rheology import Rheology, check_rheology
+from .rheology import Rheology, require_no_slip
 from .series import _gauss_w, acceleration_time
 from .slope import exit_surface_velocity
 
 
 def flat_transient_time(h, d, theta, rh: Rheology, g=9.81):
-    """Tbar = T(theta) sqrt(cos theta) [s] (Eq. 16), the flat-plane one-mode decay time."""
+    """Tbar = T(theta) sqrt(cos theta) [s] (Eq. 16), the flat-plane one-mode decay time.
+
+    Equal to C(0) h^{3/2} / (kappa_1^2 sqrt(g) d); with basal slip kappa_1 is the slip eigenvalue
+    (same lambda = ell / h on the flat plane), as in acceleration_time.
+    """
     T = np.asarray(acceleration_time(h, d, theta, rh, g))
     return ck.out(T * np.sqrt(np.cos(np.radians(np.asarray(theta, float)))))
 
@@ -67,8 +71,9 @@ def flat_distance(H_com, h, d, theta, rh: Rheology, g=9.81):
 
     v_s(y) is Eq. 10 at the exit time t_s of Eq. 12; each depth follows Eq. 16 and locks at
     t_f(y) from Eq. 17 (solved with the Lambert W function); the depth integral is numerical.
+    The paper's no-slip result: raises ValueError for rh.slip_length_d > 0.
     """
-    rh = check_rheology(rh)
+    rh = require_no_slip(rh, "flat_distance")
     vt = np.asarray(exit_surface_velocity(H_com, h, d, theta, rh, g))
     Tb = np.asarray(flat_transient_time(h, d, theta, rh, g))
     return flat_distance_profile(vt, h, Tb, rh.mu0, g)

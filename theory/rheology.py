@@ -24,14 +24,21 @@ class Rheology:
         Rate-strengthening coefficient of I (dimensionless), beta > 0.  Sand: 0.5.
     nu : float
         Solid fraction rho / rho_p (dimensionless), 0 < nu < 1.  Sand: 0.55.
+    slip_length_d : float
+        Navier slip length at the base in grain diameters, ell = slip_length_d * d (dimensionless),
+        slip_length_d >= 0.  0 (default) is the paper's rough, no-slip base.  With ell > 0 the base
+        velocity obeys u(base) = ell * (shear rate at the base); see theory/series.py.  Implemented
+        by the series (Eq. 8), steady state and solve_slope; the one-mode exit/runout formulas of
+        Eqs. 12-20 and the flat-plane solver are the paper's no-slip results and refuse slip > 0.
     """
 
     mu0: float = 0.55
     beta: float = 0.5
     nu: float = 0.55
+    slip_length_d: float = 0.0
 
     def __post_init__(self):
-        for name in ("mu0", "beta", "nu"):
+        for name in ("mu0", "beta", "nu", "slip_length_d"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
                 raise ValueError(f"{name} must be a real number, got {v!r}")
@@ -43,6 +50,15 @@ class Rheology:
             raise ValueError(f"beta must be > 0, got {self.beta}")
         if not 0 < self.nu < 1:
             raise ValueError(f"nu must satisfy 0 < nu < 1 (solid fraction), got {self.nu}")
+        if not self.slip_length_d >= 0:
+            raise ValueError(
+                f"slip_length_d must be >= 0 (basal slip length in grain diameters), got {self.slip_length_d}"
+            )
+
+    @property
+    def has_slip(self) -> bool:
+        """True if the base slides (slip_length_d > 0)."""
+        return self.slip_length_d > 0
 
     @property
     def repose_angle(self) -> float:
@@ -70,6 +86,18 @@ class Rheology:
 def check_rheology(rh) -> Rheology:
     if not isinstance(rh, Rheology):
         raise ValueError(f"rh must be a theory.Rheology instance, got {type(rh).__name__}")
+    return rh
+
+
+def require_no_slip(rh: Rheology, what: str) -> Rheology:
+    """Refuse basal slip in a formula that is the paper's no-slip result (ValueError naming it)."""
+    rh = check_rheology(rh)
+    if rh.has_slip:
+        raise ValueError(
+            f"{what} is the paper's no-slip result and does not support basal slip "
+            f"(got slip_length_d={rh.slip_length_d:g}); use slip_length_d=0, or the slip-aware "
+            "velocity_profile / com_velocity / steady_com_velocity / solve_slope"
+        )
     return rh
 
 

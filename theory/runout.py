@@ -11,7 +11,7 @@ import numpy as np
 
 from . import _checks as ck
 from .flat import flat_distance
-from .rheology import Rheology, check_rheology
+from .rheology import Rheology, require_no_slip
 from .series import kappa
 from .slope import threshold_thickness
 
@@ -51,8 +51,8 @@ class Runout(NamedTuple):
 
 
 def com_runout(H_com, h, d, theta, rh: Rheology, g=9.81) -> ComRunout:
-    """L_COM = H_com / tan(theta) + Lbar_COM (Eq. 18) and H_com / L_COM (Eqs. 20-21)."""
-    rh = check_rheology(rh)
+    """L_COM = H_com / tan(theta) + Lbar_COM (Eq. 18) and H_com / L_COM (Eqs. 20-21); no basal slip."""
+    rh = require_no_slip(rh, "com_runout")
     H = ck.positive("H_com", H_com)
     Lbar = np.asarray(flat_distance(H_com, h, d, theta, rh, g))
     L = H / np.tan(np.radians(np.asarray(theta, float))) + Lbar
@@ -64,8 +64,9 @@ def com_runout_limit(H_com, h, d, theta, rh: Rheology):
 
     h << h_thr: H/tan th [1 + c (tan th/mu0 - 1) h^3/h_thr^3];  h >> h_thr: H/tan th [1 + c (tan th/mu0 - 1)].
     The branch is min(1, (h/h_thr)^3), i.e. the smaller of the two limiting energies (Eqs. 13, 14).
+    No basal slip.
     """
-    rh = check_rheology(rh)
+    rh = require_no_slip(rh, "com_runout_limit")
     H = ck.positive("H_com", H_com)
     hh = ck.positive("h", h)
     hthr = np.asarray(threshold_thickness(H_com, d, theta, rh))
@@ -93,13 +94,39 @@ def runout(H, V, mu0=0.55, alpha_thr=1.5) -> Runout:
     return Runout(ck.out(L), ck.out(HH / L), ck.out(R))
 
 
-def max_com_velocity(H_com, theta, mu0=0.55, g=9.81):
-    """Eq. 25: v_COM^s = (3 kappa_1 / (2 sqrt 5)) sqrt((1 - mu0/tan th) g H_com) [m/s] (t_s << T).
+def eq25_plug_prefactor() -> float:
+    """sqrt(2) = 1.4142...: the prefactor of Eq. 25 from the short-time limit of the full series.
 
-    The paper rounds the prefactor to 1.25.  Requires tan(theta) > mu0.
+    For t << T the full series of Eq. 8 starts as a plug: apart from a basal shear layer of
+    relative thickness O(sqrt(t/T)) every depth accelerates freely at a = g (sin th - mu0 cos th),
+    so v_COM = a t (1 + O(sqrt(t/T))) and the COM has travelled x = a t^2 / 2.  Setting
+    x(t_s) = H_com / sin th gives t_s^2 = 2 H_com / (a sin th) and
+    v_COM^s = a t_s = sqrt(2 a H_com / sin th) = sqrt(2) sqrt((1 - mu0/tan th) g H_com).
+    The one-mode Eq. 11 instead starts with acceleration v_inf / T = (9 kappa_1^2 / 40) a
+    = 0.784 a (same steps, see eq25_prefactor), hence 3 kappa_1/(2 sqrt 5) = sqrt(2 * 9 kappa_1^2/40).
     """
+    return math.sqrt(2.0)
+
+
+_EQ25_PREFACTORS = {"one_mode": eq25_prefactor, "plug": eq25_plug_prefactor}
+
+
+def max_com_velocity(H_com, theta, mu0=0.55, g=9.81, approximation="one_mode"):
+    """Eq. 25: v_COM^s = c sqrt((1 - mu0/tan th) g H_com) [m/s], COM velocity at the slope exit for t_s << T.
+
+    approximation = "one_mode" (default, the paper): c = 3 kappa_1 / (2 sqrt 5) = 1.2520 (rounded to
+    1.25 in the paper), from the one-mode Eq. 11 whose initial acceleration is (9 kappa_1^2/40) a;
+    see eq25_prefactor.
+    approximation = "plug": c = sqrt(2) = 1.4142, the t_s << T limit of the full series (and of the
+    solver), where the layer accelerates as a plug at a = g (sin th - mu0 cos th); see
+    eq25_plug_prefactor.  The one-mode value is 11.5 % lower.
+    Neither depends on the basal condition (slip only matters once the shear layer has grown).
+    H_com [m] > 0 COM drop, theta [deg] with tan(theta) > mu0, g [m/s^2] > 0.
+    """
+    if approximation not in _EQ25_PREFACTORS:
+        raise ValueError(f"approximation must be one of {sorted(_EQ25_PREFACTORS)}, got {approximation!r}")
     H = ck.positive("H_com", H_com)
     m = float(ck.positive("mu0", mu0))
     gg = ck.positive("g", g)
     th = np.radians(ck.slope_angle(theta, m))
-    return ck.out(eq25_prefactor() * np.sqrt((1.0 - m / np.tan(th)) * gg * H))
+    return ck.out(_EQ25_PREFACTORS[approximation]() * np.sqrt((1.0 - m / np.tan(th)) * gg * H))

@@ -2,7 +2,8 @@
 
 All functions take H_com [m] (drop of the centre of mass), h [m] thickness, d [m] grain
 size, theta [deg], rh (Rheology) and g [m/s^2]; slope length available to the COM is
-H_com / sin(theta).
+H_com / sin(theta).  These are the paper's no-slip formulas: they raise ValueError for a
+Rheology with basal slip (slip_length_d > 0).
 """
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import numpy as np
 from scipy import optimize
 
 from . import _checks as ck
-from .rheology import B_coefficient, C_coefficient, Rheology, check_rheology
+from .rheology import B_coefficient, C_coefficient, Rheology, require_no_slip
 from .series import acceleration_time, kappa, steady_velocity_scale
 
 
@@ -34,8 +35,8 @@ def _excess(u):
     return out
 
 
-def _common(H_com, h, d, theta, rh, g):
-    rh = check_rheology(rh)
+def _common(H_com, h, d, theta, rh, g, what):
+    rh = require_no_slip(rh, what)
     H = ck.positive("H_com", H_com)
     hh = ck.positive("h", h)
     ck.positive("d", d)
@@ -53,7 +54,7 @@ def slope_exit_time(H_com, h, d, theta, rh: Rheology, g=9.81):
     Solves H_com/sin th = (2/5) B sqrt(g) h^{3/2}/d [t_s - T (1 - exp(-t_s/T))]
     by bracketed root finding (brentq on u = t_s/T in [sqrt(2a), 1 + a], a = L/(v_COM,inf T)).
     """
-    rh, H, hh, th, T, vcom, L = _common(H_com, h, d, theta, rh, g)
+    rh, H, hh, th, T, vcom, L = _common(H_com, h, d, theta, rh, g, "slope_exit_time")
     a = np.asarray(L / (vcom * T), dtype=float)
 
     def one(ai):
@@ -68,7 +69,7 @@ def slope_exit_time(H_com, h, d, theta, rh: Rheology, g=9.81):
 
 def slope_exit_time_short(H_com, h, d, theta, rh: Rheology, g=9.81):
     """Eq. 12 for t_s << T: H_com/sin th ~ (1/5) B sqrt(g) h^{3/2} t_s^2 / (d T) = (kappa_1^2/5) g (B/C) t_s^2."""
-    rh, H, hh, th, T, vcom, L = _common(H_com, h, d, theta, rh, g)
+    rh, H, hh, th, T, vcom, L = _common(H_com, h, d, theta, rh, g, "slope_exit_time_short")
     k1 = kappa(1)[0]
     BC = np.asarray(B_coefficient(theta, rh)) / np.asarray(C_coefficient(theta, rh))
     return ck.out(np.sqrt(5.0 * L / (k1**2 * np.asarray(g, float) * BC)))
@@ -76,13 +77,13 @@ def slope_exit_time_short(H_com, h, d, theta, rh: Rheology, g=9.81):
 
 def slope_exit_time_steady(H_com, h, d, theta, rh: Rheology, g=9.81):
     """Eq. 12 for t_s >> T: t_s ~ T + H_com / (sin th v_COM,inf), v_COM,inf = (2/5) B sqrt(g) h^{3/2}/d."""
-    rh, H, hh, th, T, vcom, L = _common(H_com, h, d, theta, rh, g)
+    rh, H, hh, th, T, vcom, L = _common(H_com, h, d, theta, rh, g, "slope_exit_time_steady")
     return ck.out(T + L / vcom)
 
 
 def exit_velocity_profile(y, H_com, h, d, theta, rh: Rheology, g=9.81):
     """v_s(y) = v(y, t_s) from the one-mode profile, Eq. 10 at t = t_s [m/s]; y [m] in [0, h]."""
-    rh, H, hh, th, T, vcom, L = _common(H_com, h, d, theta, rh, g)
+    rh, H, hh, th, T, vcom, L = _common(H_com, h, d, theta, rh, g, "exit_velocity_profile")
     ts = np.asarray(slope_exit_time(H_com, h, d, theta, rh, g))
     yy = ck.depth(y, hh)
     vtop = np.asarray(steady_velocity_scale(h, d, theta, rh, g)) * -np.expm1(-ts / T)
@@ -91,7 +92,7 @@ def exit_velocity_profile(y, H_com, h, d, theta, rh: Rheology, g=9.81):
 
 def exit_surface_velocity(H_com, h, d, theta, rh: Rheology, g=9.81):
     """Surface (y = 0) velocity of the one-mode exit profile, (2/3) B sqrt(g) h^{3/2}/d (1 - e^{-t_s/T}) [m/s]."""
-    rh, H, hh, th, T, vcom, L = _common(H_com, h, d, theta, rh, g)
+    rh, H, hh, th, T, vcom, L = _common(H_com, h, d, theta, rh, g, "exit_surface_velocity")
     ts = np.asarray(slope_exit_time(H_com, h, d, theta, rh, g))
     return ck.out(np.asarray(steady_velocity_scale(h, d, theta, rh, g)) * -np.expm1(-ts / T))
 
@@ -107,7 +108,7 @@ def exit_kinetic_energy(H_com, h, d, theta, rh: Rheology, g=9.81):
 
 def exit_kinetic_energy_steady(h, d, theta, rh: Rheology, g=9.81):
     """Eq. 13 (t_s >> T): eps = B^2 g h^3 / (10 d^2) [m^2/s^2]."""
-    rh = check_rheology(rh)
+    rh = require_no_slip(rh, "exit_kinetic_energy_steady")
     hh = ck.positive("h", h)
     dd = ck.positive("d", d)
     gg = ck.positive("g", g)
@@ -117,7 +118,7 @@ def exit_kinetic_energy_steady(h, d, theta, rh: Rheology, g=9.81):
 
 def exit_kinetic_energy_short(H_com, theta, rh: Rheology, g=9.81):
     """Eq. 14 (t_s << T): eps = (kappa_1^2 / 2) (B/C) g H_com / sin(theta) [m^2/s^2] (independent of h, d)."""
-    rh = check_rheology(rh)
+    rh = require_no_slip(rh, "exit_kinetic_energy_short")
     H = ck.positive("H_com", H_com)
     gg = ck.positive("g", g)
     th = ck.slope_angle(theta, rh.mu0)
@@ -134,7 +135,7 @@ def threshold_thickness(H_com, d, theta, rh: Rheology):
     t_s = T.  The exact Eq. 12 gives t_s = T at h = (e/2)^{1/3} h_thr ~ 1.107 h_thr; at
     h = h_thr itself t_s ~ 1.20 T.
     """
-    rh = check_rheology(rh)
+    rh = require_no_slip(rh, "threshold_thickness")
     H = ck.positive("H_com", H_com)
     dd = ck.positive("d", d)
     th = np.radians(ck.slope_angle(theta, rh.mu0))

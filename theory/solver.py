@@ -3,7 +3,9 @@
 Independent of the Bessel series: no Bessel function or kappa_n is used here.
 
     dv/dt = a + D d/dy( sqrt(y) dv/dy ),   a = g (sin th - mu0 cos th),  D = beta d sqrt(g cos th / nu),
-    sqrt(y) dv/dy = 0 at y = 0 (free surface),  v = 0 at y = h (rough base).
+    sqrt(y) dv/dy = 0 at y = 0 (free surface),  v = 0 at y = h (rough base),
+    or, with basal slip (Rheology.slip_length_d > 0, ell = slip_length_d d), the Navier condition
+    v(h) + ell dv/dy(h) = 0 (u_base = ell * shear rate; slope only).
 
 Discretisation (method of lines, vertex-centred finite volumes):
   * stretched coordinate s = (y/h)^{3/4} (the Bessel modes oscillate uniformly in s and the
@@ -11,7 +13,9 @@ Discretisation (method of lines, vertex-centred finite volumes):
   * control volumes [s_{j-1/2}, s_{j+1/2}] carry their exact depth extent in y, so the
     scheme conserves momentum;
   * face flux F = sqrt(y) dv/dy = (v_{j+1} - v_j) / (2 (sqrt(y_{j+1}) - sqrt(y_j))), exact for
-    locally constant flux, and F = 0 at the surface face.
+    locally constant flux, and F = 0 at the surface face;
+  * basal slip: the base node is an unknown too, with the half volume [y_{N-1/2}, h] and the
+    base-face flux F(h) = sqrt(h) dv/dy(h) = -sqrt(h) v_N / ell from the Navier condition.
   Spatial order: 2 (measured, see tests and docs/theory_accuracy.md).
 
 Slope (``solve_slope``): scipy.integrate.solve_ivp, implicit BDF with the constant sparse
@@ -34,7 +38,7 @@ import numpy as np
 from scipy import integrate, linalg, sparse
 
 from . import _checks as ck
-from .rheology import Rheology, check_rheology, diffusivity
+from .rheology import Rheology, check_rheology, diffusivity, require_no_slip
 
 
 @dataclass(frozen=True)
@@ -69,11 +73,29 @@ def make_grid(h, n_nodes: int) -> Grid:
 
 
 def _jacobian(grid: Grid, D: float) -> sparse.csc_matrix:
+    """D (dF/dy) on the nodes 0..N-1 with v_N = 0 (no slip)."""
     n = len(grid.vol)
     sc = D / grid.vol
     return sparse.diags(
         [(grid.lower * sc)[1:], grid.diag * sc, (grid.upper * sc)[:-1]], [-1, 0, 1], shape=(n, n), format="csc"
     )
+
+
+def _slip_volumes(grid: Grid) -> np.ndarray:
+    """Control volumes [m] of nodes 0..N with the base half-cell [y_{N-1/2}, h] appended."""
+    return np.concatenate([grid.vol, [grid.h - np.sum(grid.vol)]])
+
+
+def _slip_jacobian(grid: Grid, D: float, slip_length: float) -> sparse.csc_matrix:
+    """D (dF/dy) on the nodes 0..N (base included) for the Navier base v_N + ell dv/dy = 0."""
+    vol = _slip_volumes(grid)
+    base_cond = grid.upper[-1]  # conductance of the face between nodes N-1 and N
+    lower = np.concatenate([grid.lower, [base_cond]])
+    upper = grid.upper  # node j -> j+1, j = 0..N-1 (now includes the base node)
+    diag = np.concatenate([grid.diag, [-(base_cond + math.sqrt(grid.h) / slip_length)]])
+    sc = D / vol
+    n = len(vol)
+    return sparse.diags([(lower * sc)[1:], diag * sc, upper * sc[:-1]], [-1, 0, 1], shape=(n, n), format="csc")
 
 
 def _initial(v0, y):
@@ -103,7 +125,8 @@ def solve_slope(t, h, d, theta, rh: Rheology, g=9.81, v0=None, n_nodes=400, rtol
                 method="BDF") -> SlopeSolution:
     """Integrate the slope flow (theta > atan(mu0)) from v0(y) (None = rest) to the times t [s].
 
-    v0 may be a callable of depth y [m] or an array on the N+1 nodes.
+    v0 may be a callable of depth y [m] or an array on the N+1 nodes.  With basal slip
+    (rh.slip_length_d > 0) the base node moves, with the Navier condition v + ell dv/dy = 0.
     """
     rh = check_rheology(rh)
     theta = float(ck.slope_angle(theta, rh.mu0))
@@ -116,9 +139,18 @@ def solve_slope(t, h, d, theta, rh: Rheology, g=9.81, v0=None, n_nodes=400, rtol
     D = float(diffusivity(d, theta, rh, g))
     r = math.radians(theta)
     a = g * (math.sin(r) - rh.mu0 * math.cos(r))
-    J = _jacobian(grid, D)
-    vinit = _initial(v0, grid.y)[:-1]
-    scale = max(np.max(np.abs(vinit)), a * grid.h**1.5 / D)  # steady surface speed scale ~ a h^1.5/D
+    if rh.has_slip:
+        slip_length = rh.slip_length_d * float(d)
+        J = _slip_jacobian(grid, D, slip_length)
+        vol = _slip_volumes(grid)
+        vinit = _initial(v0, grid.y)
+        speed = a * grid.h**1.5 / D * (1.0 + slip_length / grid.h)  # steady surface speed scale
+    else:
+        J = _jacobian(grid, D)
+        vol = grid.vol
+        vinit = _initial(v0, grid.y)[:-1]
+        speed = a * grid.h**1.5 / D  # steady surface speed scale ~ a h^1.5/D
+    scale = max(np.max(np.abs(vinit)), speed)
     if atol is None:
         atol = 1e-12 * scale
 
@@ -129,8 +161,11 @@ def solve_slope(t, h, d, theta, rh: Rheology, g=9.81, v0=None, n_nodes=400, rtol
                               rtol=rtol, atol=atol)
     if not sol.success:  # pragma: no cover
         raise RuntimeError(f"solve_ivp failed: {sol.message}")
-    v = np.vstack([sol.y, np.zeros((1, sol.y.shape[1]))])
-    com = grid.vol @ sol.y / grid.h
+    if rh.has_slip:
+        v = sol.y
+    else:
+        v = np.vstack([sol.y, np.zeros((1, sol.y.shape[1]))])
+    com = vol @ sol.y / grid.h
     return SlopeSolution(y=grid.y, t=sol.t, v=v, com=com)
 
 
@@ -158,8 +193,9 @@ def solve_flat(v0, h, d, rh: Rheology, g=9.81, n_nodes=200, n_steps=4000, t_eval
     Friction mu0 g acts on moving material only; a depth that reaches v = 0 stays locked.
     The fixed step is dt = v_max / (mu0 g) / n_steps (friction alone would stop the fastest
     depth by then; diffusion only makes it stop earlier).
+    Rough (no-slip) base only: raises ValueError for rh.slip_length_d > 0.
     """
-    rh = check_rheology(rh)
+    rh = require_no_slip(rh, "solve_flat")
     g = float(ck.positive("g", g))
     n_steps = ck.n_modes("n_steps", n_steps)
     grid = make_grid(h, n_nodes)
