@@ -1,7 +1,5 @@
 # Default configuration: every scene of the paper at a fidelity that runs in
 # minutes on a 2-core workstation.  `snakemake -j2` (or `make run`) runs it.
-# Numbers use YAML floats with an explicit exponent sign (1.31e+10): PyYAML
-# reads 1.31e10 as a string, which the schema then refuses.
 material:
   d: 0.1               # mean grain diameter [m]
   poisson: 0.235
@@ -17,7 +15,7 @@ fidelities:
     # within the reference's seed scatter (bench/results/pareto.md): the paper's
     # stiffness, 40x the paper's time step (inside the measured stable region,
     # bench/results/stability.csv), and the equivalent classic pair style.
-    E: 1.31e+10
+    E: 1.31e10
     dt_factor: 40
     pair_style: gran/hertz/history
     max_overlap_d: 0.05
@@ -62,10 +60,11 @@ scenes:
     fidelity: fast
     stages: slope
     slope_stop: steady
-    steady_tol: 0.01
-    steady_window_s: 4
-    duration_s: 80
+    # steady: no trend of v_COM over a window of steady_min_T (default 5) acceleration
+    # times T (27.6 s at 24 d), drift below steady_tol (lammps_inputs/README.md)
+    steady_tol: 0.02
+    duration_s: 150
     h_d: [24]
     theta: [17, 18, 19, 20]
     width_d: [48]
-    outputs: {com_every_s: 0.1, profiles_every_s: 1.0}
+    outputs: {com_every_s: 0.1, profiles_every_s: 0.1, profiles_average: window}

@@ -13,7 +13,7 @@ material:
 
 fidelities:
   paper:
-    E: 1.31e+10
+    E: 1.31e10
     dt_factor: 1
     max_overlap_d: 0.05
 
@@ -59,9 +59,8 @@ scenes:
     fidelity: paper
     stages: slope
     slope_stop: steady
-    steady_window_s: 5
-    duration_s: 200
+    duration_s: 400      # the steady window is 5 T = 78 s at 48 d
     h_d: [48]
     theta: [17, 18, 19, 20, 21, 22]
     width_d: [96]
-    outputs: {com_every_s: 0.1, profiles_every_s: 1.0}
+    outputs: {com_every_s: 0.1, profiles_every_s: 0.1, profiles_average: window}

@@ -3,8 +3,13 @@
 #   snakemake -j2 --configfile config/tiny.yaml
 fidelities:
   tiny:
-    E: 1.31e+9         # 10x softer than the paper
+    E: 1.31e9          # 10x softer than the paper
     dt_factor: 10      # 10x the paper's step, still well below the Rayleigh step
+    max_overlap_d: 0.05
+  fast:                # as in config/config.yaml
+    E: 1.31e10
+    dt_factor: 40
+    pair_style: gran/hertz/history
     max_overlap_d: 0.05
 scenes:
   deceleration:
@@ -37,13 +42,16 @@ scenes:
     outputs: {com_every_s: 0.05}
   steady:
     description: "steady flows at two angles, for the calibration rule"
-    fidelity: tiny
+    # The paper's stiffness (fidelity fast): cheaper than the soft tiny grains
+    # (larger step, classic pair style) and these steady flows exist; a 12 d layer
+    # of tiny grains stops at some angles and keeps accelerating at others.
+    fidelity: fast
     stages: slope
     slope_stop: steady
-    steady_window_s: 1.0
+    steady_min_T: 4      # window 4 T = 8 s: blocks of 0.8 s, about the correlation time of v_COM here
     steady_tol: 0.05
-    duration_s: 8
+    duration_s: 30
     h_d: [12]
-    theta: [23, 25]
-    width_d: [16]
-    outputs: {com_every_s: 0.05, profiles_every_s: 0.25}
+    theta: [21, 22]
+    width_d: [32]
+    outputs: {com_every_s: 0.05, profiles_every_s: 0.05, profiles_average: window}

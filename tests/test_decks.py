@@ -49,11 +49,57 @@ def test_flow_deck_carries_configured_values():
     assert "{{" not in text and "{%" not in text
 
 
-def test_steady_deck_has_window_test():
-    case = _case(slope_stop="steady", steady_window_s=2.0, duration_s=20, steady_tol=0.02)
-    text = decks.render("in.flow.lmp", decks.flow_values(case, h_top=1.2))
-    assert "ave window 2" in text
-    assert "0.5*0.02" in text
+def test_steady_deck_has_trend_test_over_a_window_of_acceleration_times():
+    case = _case(slope_stop="steady", steady_window_s=2.0, duration_s=30, steady_tol=0.02, steady_min_T=4,
+                 steady_blocks=12, steady_k=2.5)
+    values = decks.flow_values(case, h_top=1.2)
+    text = decks.render("in.flow.lmp", values)
+    W, nb = values["steady_window_s"], values["steady_block"]
+    assert W >= 4 * case.acceleration_time_s > case.steady_window_s
+    assert values["steady_window"] == 12 * nb and values["slope_max_steps"] % nb == 0
+    assert f"ave/time {values['steady_nevery']} {values['steady_nrepeat']} {nb} v_t v_v_com" in text
+    assert f"ave window 12" in text and "ave window 2\n" not in text
+    assert f"sqrt(ternary(v_steady_res>0.0,v_steady_res,0.0)/(10*" in text  # M - 2 degrees of freedom
+    assert f"(abs(v_steady_slope)<2.5*v_steady_se)&&(v_steady_drift<0.02)" in text
+    assert f"fix             slope_end all halt {nb} v_steady > 0.5 error continue" in text
+    assert "LONGRUNOUT ERROR: not steady after" in text and "quit 5" in text
+    assert "LONGRUNOUT steady step" in text and "LONGRUNOUT slope_end step" in text
+    assert "{{" not in text and "{%" not in text
+
+
+def test_steady_window_grows_as_h_to_the_three_halves():
+    thin = decks.flow_values(_case(slope_stop="steady", duration_s=100), h_top=1.2)
+    thick = decks.flow_values(_case(slope_stop="steady", h_d=[48], duration_s=400), h_top=5.0)
+    assert thick["steady_window_s"] / thin["steady_window_s"] == pytest.approx(4 ** 1.5, rel=0.01)
+
+
+def test_window_averaged_profiles_end_on_the_detector_blocks():
+    case = _case(slope_stop="steady", duration_s=30,
+                 outputs={"com_every_s": 0.05, "profiles_every_s": 0.1, "profiles_average": "window"})
+    values = decks.flow_values(case, h_top=1.2)
+    text = decks.render("in.flow.lmp", values)
+    nb, ne, nr = values["steady_block"], values["profile_nevery"], values["profile_nrepeat"]
+    assert values["profile_every"] == nb and nr > 1 and ne * nr == nb and ne % values["steady_nevery"] == 0
+    assert f"ave/chunk {ne} {nr} {nb} bins" in text
+    snap = decks.flow_values(_case(slope_stop="steady", duration_s=30,
+                                   outputs={"com_every_s": 0.05, "profiles_every_s": 0.1}), h_top=1.2)
+    assert snap["profile_nrepeat"] == 1  # snapshots stay snapshots (comparable with the dumps)
+
+
+def test_window_averaged_profiles_need_the_steady_stop():
+    with pytest.raises(ValueError, match="outputs.profiles_average"):
+        _case(outputs={"profiles_every_s": 0.1, "profiles_average": "window"})
+
+
+def test_every_stop_writes_its_exact_state():
+    case = _case(stages="slope+flat", slope_stop="distance", H_com=[0.75])
+    values = decks.flow_values(case, h_top=1.2)
+    text = decks.render("in.flow.lmp", values)
+    assert "append com.txt format" in text  # the series file is appended to, rows land in order
+    for name in ("slope_end", "flat_end"):
+        assert f"LONGRUNOUT {name} step $(step) time $(v_t:%.12g) x_com $(v_x_com:%.12g)" in text
+    assert text.count(f'if "$(step%{values["com_every"]}) != 0" then') == 2
+    assert text.count("append com.txt screen no") == 2
 
 
 def test_settle_deck_values():

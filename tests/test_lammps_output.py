@@ -65,3 +65,20 @@ def test_log_facts(tmp_path):
     assert info["loop_s"] == pytest.approx(2.0) and info["steps"] == 1200
     assert marker(info, "slope_end") == {"time": 1.25, "x_com": 0.5, "v_com": 1.0}
     assert info["errors"] == []
+
+
+def test_stop_markers_keep_every_digit(tmp_path):
+    log = tmp_path / "log.lammps"
+    log.write_text(
+        "LONGRUNOUT steady step 138040 time 24.1212215963 slope 0.00853658327514 slope_se 0.00584375526616 "
+        "v_mean 3.2290904869 drift 0.0219889841705 window 8.317662619 window_start 15.8035589773 blocks 10 "
+        "k 2.0 tol 0.05\n"
+        "LONGRUNOUT slope_end step 138040 time 24.1212215963 x_com 62.4497468774 v_com 3.23744520822 "
+        "ke 6.17663160794 stage 1\n"
+    )
+    info = read_log(log)
+    st = marker(info, "steady")
+    assert st["step"] == 138040 and st["slope_se"] == 0.00584375526616 and st["blocks"] == 10
+    assert marker(info, "slope_end")["time"] == st["time"] == float("24.1212215963")
+    with pytest.raises(KeyError, match="flat_end"):
+        marker(info, "flat_end")

@@ -34,6 +34,10 @@ def test_outputs_follow_the_contract(tiny_run):
     assert profiles["vx"].shape == (profiles["time"].size, profiles["y"].size)
     assert profiles["solid_fraction"].shape == profiles["vx"].shape
     assert pattrs["case"] == "h12"
+    # instantaneous snapshots here (they are compared with the dumps): each averaged over one instant
+    assert pattrs["average"] == "snapshot"
+    np.testing.assert_array_equal(profiles["time_start"], profiles["time"])
+    np.testing.assert_array_equal(profiles["time_end"], profiles["time"])
     # bulk of the settled layer: area fraction of a random disk packing
     bulk = (profiles["y"] > 0.2 * attrs["h"]) & (profiles["y"] < 0.8 * attrs["h"])
     assert 0.7 < profiles["solid_fraction"][0, bulk].mean() < 0.9
@@ -48,17 +52,57 @@ def test_no_atoms_lost_and_constant_count(tiny_run):
     assert run["max_overlap_d"] < 0.05
 
 
-def test_slope_to_flat_switch_at_slope_length(tiny_run):
+def test_slope_to_flat_switch_is_a_sample_at_slope_length(tiny_run):
     data, attrs = h5io.read(tiny_run / CASE / "com.h5")
     length = attrs["slope_length"]
     assert length == pytest.approx(0.5 / np.sin(np.radians(24)))
     stage = data["stage"]
     first_flat = int(np.argmax(stage == 2))
     assert first_flat > 0 and np.all(stage[:first_flat] == 1) and np.all(stage[first_flat:] == 2)
-    # the switch happens between two consecutive output samples
-    assert data["x_com"][first_flat - 1] < length <= data["x_com"][first_flat]
+    assert np.all(np.diff(data["time"]) > 0)  # no time twice
+    # the last slope sample is the exact switch state: the step at which the distance stop fired
+    switch = h5io.switch_state(attrs)
+    last = first_flat - 1
+    assert data["time"][last] == switch["time"] and data["x_com"][last] == switch["x_com"]
+    assert data["v_com"][last] == switch["v_com"] and data["ke"][last] == switch["ke"]
     end = marker(read_log(tiny_run / CASE / "lammps" / "log.lammps"), "slope_end")
-    assert length <= end["x_com"] < length + end["v_com"] * (data["time"][1] - data["time"][0])
+    assert switch["time"] == end["time"] and switch["x_com"] == end["x_com"]  # to the last digit
+    # x_com = H_com / sin(theta), overshot by at most the distance run in one halt-check interval
+    assert length <= switch["x_com"] < length + switch["v_com"] * attrs["halt_check_s"]
+    # and the flat series goes on from there
+    assert data["time"][first_flat] > switch["time"] and data["x_com"][first_flat] > switch["x_com"]
+    stop = h5io.stop_state(attrs)
+    assert attrs["stop_condition"] == "at_rest" and data["time"][-1] == stop["time"]
+    assert data["x_com"][-1] == stop["x_com"] and stop["step"] == marker(read_log(
+        tiny_run / CASE / "lammps" / "log.lammps"), "flat_end")["step"]
+
+
+def test_steady_stop_is_decided_in_lammps_over_a_window_of_acceleration_times(tiny_run):
+    config = yaml.safe_load(TINY.read_text())["scenes"]["steady"]
+    for theta in config["theta"]:
+        case = tiny_run / f"results/steady/h12_theta{theta}"
+        data, attrs = h5io.read(case / "com.h5")
+        st = marker(read_log(case / "lammps" / "log.lammps"), "steady")
+        assert attrs["stop_condition"] == "steady"
+        assert attrs["acceleration_time_s"] > 1.0  # T of a 12 d layer, Eq. 9
+        assert st["window"] >= config["steady_min_T"] * attrs["acceleration_time_s"]
+        assert st["window"] == attrs["steady_window_used_s"]
+        assert abs(st["slope"]) < config.get("steady_k", 2.0) * st["slope_se"]
+        assert st["drift"] < config["steady_tol"] and st["v_mean"] > 0.5
+        assert st["time"] == attrs["stop_time"] == data["time"][-1]
+        assert st["time"] < config["duration_s"]  # stopped by the detector, not by the clock
+        # the recorded window mean is that of the series over the window (block means of
+        # finer samples, so to a few per cent)
+        window = data["time"] > st["window_start"]
+        assert data["v_com"][window].mean() == pytest.approx(st["v_mean"], rel=0.03)
+        # time-averaged profiles: one per block of the final window, the last ending at the stop
+        prof, pattrs = h5io.read(case / "profiles.h5")
+        assert pattrs["average"] == "window"
+        assert prof["time"].size == attrs["steady_blocks"]
+        assert prof["time_end"][-1] == pytest.approx(st["time"], abs=1e-9)
+        assert prof["time_start"][0] >= st["window_start"] - 1e-9
+        assert np.all(prof["time_end"] - prof["time_start"] > 0.5 * attrs["steady_block_s"])
+        assert pattrs["window_start"] == prof["time_start"][0] and pattrs["window_end"] == prof["time_end"][-1]
 
 
 def test_flat_stage_dissipates_and_ends_at_rest(tiny_run):
@@ -123,6 +167,27 @@ def test_failed_lammps_run_fails_its_rule_and_leaves_nothing(tmp_path, tiny_conf
     assert not (tmp_path / CASE / "com.h5").exists()
     leftovers = list((tmp_path / "results/packings/tiny").rglob(".*run-*"))
     assert leftovers == []
+
+
+def test_steady_run_not_steady_in_time_fails_its_rule_and_leaves_nothing(tmp_path, tiny_config_dict):
+    steady = tiny_config_dict["scenes"]["steady"]
+    steady.update(theta=[21], duration_s=17, steady_tol=1e-6)  # two windows long; a drift no flow reaches
+    tiny_config_dict["scenes"] = {"steady": steady}
+    path = tmp_path / "not_steady.yaml"
+    path.write_text(yaml.safe_dump(tiny_config_dict))
+    proc = run_snakemake(tmp_path, "--configfile", str(path), "-j2", check=False)
+    assert proc.returncode != 0
+    text = proc.stdout + proc.stderr
+    assert "case steady/h12" in text and "not steady after" in text and "duration_s" in text
+    case = tmp_path / "results/steady/h12"
+    assert not (case / "lammps").exists() and not (case / "com.h5").exists()
+    assert list(case.glob(".*run-*")) == []
+
+
+def test_steady_duration_shorter_than_two_windows_is_refused(tmp_path, tiny_config_dict):
+    tiny_config_dict["scenes"]["steady"]["duration_s"] = 12
+    text = _refused(tmp_path, tiny_config_dict)
+    assert "scenes.steady.duration_s" in text and "shorter than two steady windows" in text
 
 
 def _refused(tmp_path, config) -> str:

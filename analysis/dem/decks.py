@@ -15,6 +15,7 @@ from pathlib import Path
 import jinja2
 
 from analysis.dem.contact import ContactModel
+from analysis.dem.contact import time_step as contact_time_step
 from analysis.scenes import Case
 
 TEMPLATES = Path(__file__).resolve().parents[2] / "lammps_inputs"
@@ -52,9 +53,8 @@ def contact_model(material: dict, E: float) -> ContactModel:
 
 
 def time_step(material: dict, numerics: dict) -> float:
-    """dt [s] = dt_factor * 0.1 * d * sqrt(rho_p / E) (paper, section 2.1)."""
-    contact = contact_model(material, numerics["E"])
-    return numerics["dt_factor"] * contact.paper_time_step(material["d"])
+    """dt [s] of a case: :func:`analysis.dem.contact.time_step` of its fidelity and material."""
+    return contact_time_step(numerics["dt_factor"], numerics["E"], material["d"], material["rho_p"])
 
 
 def steps(seconds: float, dt: float) -> int:
@@ -131,29 +131,73 @@ def flow_values(case: Case, h_top: float, restart_file: str = "settled.restart")
         profiles=out["profiles_every_s"] is not None,
         dumps=out["dumps_every_s"] is not None,
     )
+    steady = case.slope_stop == "steady"
+    window_average = values["profiles"] and out["profiles_average"] == "window"
+    if steady:
+        profile_sample = steps(out["profiles_every_s"], dt) if window_average else None
+        values.update(steady_values(case, dt, values["halt_every"], profile_sample))
+        # a whole number of blocks, so that the detector is current when the run ends
+        nb = values["steady_block"]
+        values["slope_max_steps"] = nb * -(-values["slope_max_steps"] // nb)
+        values["slope_max_s"] = round(values["slope_max_steps"] * dt, 9)
     if values["profiles"]:
-        every = steps(out["profiles_every_s"], dt)
-        values.update(
-            bin_height=out["profile_bin_d"] * d,
-            profile_top=1.5 * h_top + 5 * d,
+        values.update(bin_height=out["profile_bin_d"] * d, profile_top=1.5 * h_top + 5 * d,
+                      profiles_average=out["profiles_average"])
+        if window_average:
+            # one profile per block of the steady detector, averaged over the block
+            values.update(profile_every=values["steady_block"], profile_nevery=values["steady_profile_nevery"],
+                          profile_nrepeat=values["steady_block"] // values["steady_profile_nevery"])
+        else:
             # instantaneous snapshots, like the dumps (so the two can be compared)
-            profile_every=every,
-            profile_nrepeat=1,
-            profile_nevery=every,
-        )
+            every = steps(out["profiles_every_s"], dt)
+            values.update(profile_every=every, profile_nrepeat=1, profile_nevery=every)
     if values["dumps"]:
         values["dump_every"] = steps(out["dumps_every_s"], dt)
-    if case.slope_stop == "steady":
-        # fix ave/time needs Nfreq = a multiple of Nevery >= Nevery * Nrepeat
-        nrepeat = min(100, steps(case.steady_window_s, dt))
-        nevery = max(1, steps(case.steady_window_s, dt) // nrepeat)
-        values.update(
-            steady_window=nevery * nrepeat,
-            steady_window_s=case.steady_window_s,
-            steady_nrepeat=nrepeat,
-            steady_nevery=nevery,
-            steady_tol=case.steady_tol,
-        )
+    return values
+
+
+def steady_values(case: Case, dt: float, sample_every: int, profile_sample: int | None = None) -> dict:
+    """Placeholders of the steady-state stop (``lammps_inputs/steady.lmp``).
+
+    The window W >= ``case.steady_window_required_s`` = max(steady_window_s,
+    steady_min_T * T) is cut into ``steady_blocks`` blocks of ``steady_block``
+    steps; v_COM is sampled every ``sample_every`` steps (the halt-check interval).
+    With ``profile_sample`` (window-averaged profiles), the block is also a whole
+    number of profile samples, rounded to a multiple of ``sample_every``.
+    """
+    nblocks = case.steady_blocks
+    grain = sample_every
+    if profile_sample is not None:
+        grain = sample_every * max(1, round(profile_sample / sample_every))
+    block = grain * max(1, math.ceil(case.steady_window_required_s / nblocks / (grain * dt) - 1e-9))
+    values = dict(
+        steady_T=round(case.acceleration_time_s, 6),
+        steady_min_T=case.steady_min_T,
+        steady_nevery=sample_every,
+        steady_nrepeat=block // sample_every,
+        steady_block=block,
+        steady_block_s=round(block * dt, 9),
+        steady_blocks=nblocks,
+        steady_window=nblocks * block,
+        steady_window_s=round(nblocks * block * dt, 9),
+        steady_k=case.steady_k,
+        steady_tol=case.steady_tol,
+        v_stop=case.v_stop,
+    )
+    if profile_sample is not None:
+        values["steady_profile_nevery"] = grain
+    return values
+
+
+def steady_check_values(case: Case, v_of_t: str, duration_s: float | None = None) -> dict:
+    """Placeholders of ``in.steady_check.lmp``: the steady stop of ``case`` on a
+    prescribed v_COM(t) (``v_of_t``: a LAMMPS formula of ``time``)."""
+    dt = time_step(case.material, case.numerics)
+    sample_every = max(1, steps(case.outputs["com_every_s"], dt) // 10)
+    values = steady_values(case, dt, sample_every)
+    nb = values["steady_block"]
+    max_steps = nb * -(-steps(duration_s or case.duration_s, dt) // nb)
+    values.update(dt=dt, v_of_t=v_of_t, slope_max_steps=max_steps, slope_max_s=round(max_steps * dt, 9))
     return values
 
 

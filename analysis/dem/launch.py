@@ -39,6 +39,12 @@ def likely_cause(log_text: str, label: str, numerics: dict | None = None) -> str
     if "on the slope" in log_text and "travelled only" in log_text:
         return (f"{label}: the layer barely moved on the slope: theta is probably below the angle "
                 f"of repose of these grains, or duration_s is too short")
+    if "not steady after" in log_text:
+        line = next((ln for ln in log_text.splitlines() if "not steady after" in ln), "")
+        detail = line.split("LONGRUNOUT ERROR:", 1)[-1].strip().strip("'\"")
+        return (f"{label}: v_COM did not become steady within duration_s ({detail}); raise duration_s "
+                f"(or steady_tol); a mean v_COM near zero means the layer stopped (theta below the "
+                f"angle of repose of this thickness)")
     if "on the flat plane" in log_text:
         return f"{label}: the layer was still moving at the end of the flat stage: raise flat_max_s"
     return f"{label}: LAMMPS failed; see the log"

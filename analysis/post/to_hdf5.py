@@ -7,16 +7,17 @@ from pathlib import Path
 import numpy as np
 
 from analysis.post import h5io
-from analysis.dem.decks import time_step
-from analysis.dem.lammps_output import read_ave_chunk, read_ave_time
+from analysis.dem.decks import flow_values, time_step
+from analysis.dem.lammps_output import marker, read_ave_chunk, read_ave_time
 from analysis.scenes import Case
 
 
 def case_attributes(case: Case, layer: dict, run: dict) -> dict:
-    """Every parameter and fact of a case, for HDF5 attributes."""
+    """Every parameter (every field of Case, :meth:`Case.attributes`) and fact of a case,
+    for HDF5 attributes.  A fact never replaces a parameter: the measured largest
+    overlap is ``max_overlap_d_measured``, next to the allowed ``max_overlap_d``."""
     attrs = case.attributes()
-    attrs.update(
-        d=case.material["d"],
+    facts = dict(
         dt=time_step(case.material, case.numerics),
         n_grains=layer["n_flow"],
         n_base=layer["n_base"],
@@ -28,9 +29,13 @@ def case_attributes(case: Case, layer: dict, run: dict) -> dict:
         lammps_version=run["lammps_version"],
         ranks=run["ranks"],
         loop_s=run["loop_s"],
-        max_overlap_d=run["max_overlap_d"],
+        max_overlap_d_measured=run["max_overlap_d"],
         deck_sha256=run["deck_sha256"],
     )
+    clash = sorted(set(facts) & set(attrs))
+    if clash:
+        raise ValueError(f"case {case.scene}/{case.name}: facts {clash} would overwrite case parameters of the same name")
+    attrs.update(facts)
     return attrs
 
 
@@ -40,12 +45,70 @@ def _load(lammps_dir, layer_json) -> tuple[dict, dict]:
     return layer, run
 
 
+def stop_attributes(case: Case, layer: dict, run: dict) -> dict:
+    """The exact states at the stops of the run (``LONGRUNOUT`` log markers, printed by the
+    deck at the step a stop fired) and the steady detector's state, as attributes.
+
+    ``switch_*`` (slope -> flat, slope+flat only) and ``stop_*`` (end of the run): ``step``,
+    ``time`` [s], ``x_com`` [m], ``v_com`` [m/s], ``ke`` [J/kg] (read them with
+    :func:`analysis.post.h5io.switch_state` / :func:`~analysis.post.h5io.stop_state`);
+    ``stop_condition``; ``halt_check_s`` [s] (interval of the stop checks; none for a fixed
+    duration); for steady runs ``acceleration_time_s``,
+    ``steady_window_used_s``, ``steady_block_s``, ``steady_window_start``, ``steady_slope``,
+    ``steady_slope_se``, ``steady_v_mean``, ``steady_drift`` (units: ``h5io.ATTRIBUTE_UNITS``).
+    """
+    info = {"markers": run.get("markers", [])}
+    values = flow_values(case, layer["y_surface"])
+    keys = tuple(h5io.STATE_FIELDS)
+
+    def state(prefix: str, name: str) -> dict:
+        m = marker(info, name)
+        return {f"{prefix}_{k}": (int(m[k]) if k == "step" else m[k]) for k in keys}
+
+    attrs: dict = {}
+    if case.has_flat or case.slope_stop == "distance":  # stops checked every halt_every steps
+        attrs["halt_check_s"] = values["halt_every"] * values["dt"]
+    if case.has_flat:
+        attrs.update(state("switch", "slope_end"), **state("stop", "flat_end"), stop_condition="at_rest")
+    else:
+        attrs.update(state("stop", "slope_end"), stop_condition=case.slope_stop)
+    if case.slope_stop == "steady":
+        m = marker(info, "steady")
+        attrs.update(halt_check_s=values["steady_block"] * values["dt"],
+                     acceleration_time_s=case.acceleration_time_s, steady_window_used_s=m["window"],
+                     steady_block_s=values["steady_block_s"], steady_window_start=m["window_start"],
+                     steady_slope=m["slope"], steady_slope_se=m["slope_se"], steady_v_mean=m["v_mean"],
+                     steady_drift=m["drift"])
+    attrs["attribute_units"] = json.dumps({k: u for k, u in h5io.ATTRIBUTE_UNITS.items() if k in attrs},
+                                          sort_keys=True)
+    return attrs
+
+
 def com_series(case: Case, lammps_dir, layer_json, out) -> None:
-    """Write ``com.h5`` from the in-situ COM series (fix ave/time)."""
+    """Write ``com.h5`` from the in-situ COM series (fix ave/time), with the exact stop states.
+
+    The deck writes a row of ``com.txt`` at the very step of every stop; this checks
+    that each stop state is a sample of the series (same time, same stage) and that
+    no time appears twice.
+    """
     layer, run = _load(lammps_dir, layer_json)
     s = read_ave_time(Path(lammps_dir) / "com.txt")
-    h5io.write_com(out, s["t"], s["x_com"], s["v_com"], s["ke"], s["stage"].astype(int),
-                   case_attributes(case, layer, run))
+    label = f"case {case.scene}/{case.name}"
+    if np.any(np.diff(s["t"]) <= 0):
+        raise ValueError(f"{label}: com.txt times are not strictly increasing (a duplicate row?)")
+    stops = stop_attributes(case, layer, run)
+    for prefix, stage in (("switch", h5io.STAGE_SLOPE), ("stop", None)):
+        if f"{prefix}_time" not in stops:
+            continue
+        i = np.nonzero(s["TimeStep"] == stops[f"{prefix}_step"])[0]
+        if i.size != 1 or s["t"][i[0]] != stops[f"{prefix}_time"]:
+            raise ValueError(f"{label}: com.txt has no row at the {prefix} step {stops[f'{prefix}_step']} "
+                             f"(t = {stops[f'{prefix}_time']} s) written by the deck")
+        if stage is not None and s["stage"][i[0]] != stage:
+            raise ValueError(f"{label}: the {prefix} row of com.txt is in stage {s['stage'][i[0]]:g}, not {stage}")
+    attrs = case_attributes(case, layer, run)
+    attrs.update(stops)
+    h5io.write_com(out, s["t"], s["x_com"], s["v_com"], s["ke"], s["stage"].astype(int), attrs)
 
 
 def in_situ_profiles(case: Case, lammps_dir, layer_json) -> dict[str, np.ndarray]:
@@ -65,9 +128,26 @@ def in_situ_profiles(case: Case, lammps_dir, layer_json) -> dict[str, np.ndarray
     solid = values[:, :, col["density/mass"]] / case.material["rho_p"]
     y = layer["y_surface"] - values[0, :, col["Coord1"]]
     order = np.argsort(y)
-    dt = time_step(case.material, case.numerics)
-    return {"y": y[order], "time": steps * dt, "vx": vx[:, order], "solid_fraction": solid[:, order],
-            "count": count[:, order]}
+    deck = flow_values(case, layer["y_surface"])
+    dt = deck["dt"]
+    # each profile averages profile_nrepeat samples profile_nevery steps apart, ending at its step
+    start = steps - (deck["profile_nrepeat"] - 1) * deck["profile_nevery"]
+    out = {"y": y[order], "time": steps * dt, "time_start": start * dt, "time_end": steps * dt,
+           "vx": vx[:, order], "solid_fraction": solid[:, order], "count": count[:, order],
+           "average": deck["profiles_average"]}
+    if deck["profiles_average"] == "window":
+        # keep the blocks of the final steady window: the last steady_blocks ending at the stop
+        _, run = _load(lammps_dir, layer_json)
+        stop = int(marker({"markers": run.get("markers", [])}, "steady")["step"])
+        keep = (steps <= stop) & (steps > stop - deck["steady_window"])
+        if int(np.sum(keep)) != deck["steady_blocks"] or steps[keep][-1] != stop:
+            raise ValueError(f"case {case.scene}/{case.name}: profiles.txt holds {int(np.sum(keep))} block "
+                             f"averages in the final steady window, expected {deck['steady_blocks']} ending at step {stop}")
+        for key in ("time", "time_start", "time_end", "vx", "solid_fraction", "count"):
+            out[key] = out[key][keep]
+        out["window_start"] = float(out["time_start"][0])
+        out["window_end"] = float(out["time_end"][-1])
+    return out
 
 
 def depth_profiles(case: Case, lammps_dir, layer_json, out) -> None:
@@ -75,8 +155,13 @@ def depth_profiles(case: Case, lammps_dir, layer_json, out) -> None:
     layer, run = _load(lammps_dir, layer_json)
     p = in_situ_profiles(case, lammps_dir, layer_json)
     attrs = case_attributes(case, layer, run)
-    attrs.update(source="fix ave/chunk (in situ)", bin_height=case.outputs["profile_bin_d"] * case.material["d"])
-    h5io.write_profiles(out, p["y"], p["time"], p["vx"], p["solid_fraction"], p["count"], attrs)
+    attrs.update(source="fix ave/chunk (in situ)", bin_height=case.outputs["profile_bin_d"] * case.material["d"],
+                 average=p["average"])
+    if p["average"] == "window":
+        attrs.update(window_start=p["window_start"], window_end=p["window_end"],
+                     attribute_units=json.dumps({k: h5io.ATTRIBUTE_UNITS[k] for k in ("window_start", "window_end")}))
+    h5io.write_profiles(out, p["y"], p["time"], p["vx"], p["solid_fraction"], p["count"], attrs,
+                        time_start=p["time_start"], time_end=p["time_end"])
 
 
 def dump_depth_profiles(case: Case, lammps_dir, layer_json, out) -> None:
