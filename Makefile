@@ -22,11 +22,21 @@ run: venv
 	@$(BIN)/python workflow/tools/recover_lock.py
 	$(BIN)/snakemake -j$(CORES)
 
+status: venv ; @$(BIN)/python -m analysis.dem.status $(if $(CONFIG),--configfile $(CONFIG))
+
 test: venv
 	$(BIN)/python -m pytest -q
 
 lint: venv
 	$(BIN)/snakemake --lint
+
+# The benchmark suite (bench/README.md): every study, summaries into bench/results/
+# (tracked), raw runs into bench/work/, docs/performance.md and docs/theory_accuracy.md
+# regenerated.  One job at a time (CPU timings); BENCH_CONFIG picks other configs,
+# e.g. BENCH_CONFIG="config/suite.yaml config/one_process.yaml" (no two-core studies).
+BENCH_CONFIG ?= config/suite.yaml
+bench: venv
+	cd bench && ../$(BIN)/snakemake -s Snakefile --directory . -j1 --configfile $(BENCH_CONFIG)
 
 # Copy the figures of the last run into docs/ (shown in the README).
 docs-figures:

@@ -2,21 +2,32 @@
 
 A *scene* is a named group of cases in the config (``acceleration``,
 ``deceleration``, ``runout``, ``steady``, ...).  Its lists (``h_d``, ``theta``,
-``H_com``, ``width_d``, ``seed``) are crossed into *cases*.  A case folder is
-named by the thickness and by every other parameter the scene sweeps (a list
-of more than one value), e.g. ``h48`` or ``h48_theta22_H2``: one case can be
-asked for by path, ``results/<scene>/<case>/com.h5``.
+``H_com``, ``width_d``, ``d``, ``g``, ``seed``) are crossed into *cases*.  A case
+folder is named by the thickness and by every other parameter the scene sweeps
+(a list of more than one value), e.g. ``h48``, ``h48_theta22_H2`` or ``h24_d0.05``:
+one case can be asked for by path, ``results/<scene>/<case>/com.h5``.  A scene's
+``d`` [m] and ``g`` [m/s^2] (default: ``material.d``, ``material.g``) replace
+the material's values in ``case.material``, so every consumer sees the case's own.
 
-The settled packing depends only on (fidelity, h, width, seed): it is made once
-under ``results/packings/<fidelity>/h<h>_w<w>_s<seed>/`` and shared by every
+The settled packing depends only on (fidelity, h, width, d, g, seed): it is made
+once under ``results/packings/<fidelity>/h<h>_w<w>_s<seed>/`` (``_d<d>``,
+``_g<g>`` appended when they differ from the material's) and shared by every
 angle and drop height.
+
+A config is read by :func:`load_config` or checked in place by
+:func:`check_config`: numbers written ``1.31e10`` (a string to PyYAML) are
+read as numbers, then the JSON schema (defaults filled in) and the rules it
+cannot express are checked; every error names its key (``scenes.steady.theta[1]``).
 """
 from __future__ import annotations
 
 import copy
+import difflib
 import itertools
+import json
 import math
-from dataclasses import dataclass, field
+import re
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import yaml
@@ -24,8 +35,21 @@ import yaml
 SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
 
 # Parameters crossed into cases, in the order they appear in case names.
-SWEPT = ("h_d", "theta", "H_com", "width_d", "seed")
-NAME_PREFIX = {"h_d": "h", "theta": "theta", "H_com": "H", "width_d": "w", "seed": "s"}
+SWEPT = ("h_d", "theta", "H_com", "width_d", "d", "g", "seed")
+NAME_PREFIX = {"h_d": "h", "theta": "theta", "H_com": "H", "width_d": "w", "d": "d", "g": "g", "seed": "s"}
+# Swept keys that override the material's value of the same name.
+MATERIAL_SWEPT = ("d", "g")
+
+# Narrowest periodic box [d].  A grain's neighbour list reaches 1.2 d (largest
+# diameter) + skin (0.3 d by default) on each side, ~3 d in all; with fewer than
+# about 8 grains across, a grain touches the periodic images of its own
+# neighbours, the base row holds fewer than 8 disks and the layer flows as one
+# correlated column: the periodic box must hold that cutoff plus a few grains.
+MIN_WIDTH_D = 8
+
+
+class ConfigError(ValueError):
+    """A config refused before anything runs; the message names the key."""
 
 
 def _fmt(value: float) -> str:
@@ -35,33 +59,71 @@ def _fmt(value: float) -> str:
     return f"{value:g}"
 
 
+# Field metadata of Case (read by Case.attributes and its relatives):
+PACKING = {"packing": True}  # decides the settled packing
+BARE = {"bare": True}  # a dict whose keys become attributes as they are (d, E, ...), not "<field>.<key>"
+ANALYSIS_ONLY = {"analysis_only": True}  # written with the results, changes no LAMMPS run
+
+
+def _attr_value(value):
+    """An HDF5-attribute-friendly value: None -> "none", containers -> JSON text."""
+    if value is None:
+        return "none"
+    if isinstance(value, (bool, int, float, str)):
+        return value
+    return json.dumps(value, sort_keys=True, default=str)
+
+
 @dataclass(frozen=True)
 class Case:
-    """One LAMMPS run: every parameter needed to render its deck (SI, degrees)."""
+    """One LAMMPS run: every parameter needed to render its deck (SI, degrees).
+
+    Every field is part of :meth:`attributes` (the HDF5 attributes) and, unless
+    marked ``ANALYSIS_ONLY``, of :meth:`run_attributes` (the rerun trigger of the
+    LAMMPS rules); fields marked ``PACKING`` make :meth:`packing_attributes`.  A
+    new field is covered by all three without further code.
+    """
 
     scene: str
-    name: str
-    fidelity: str
-    h_d: float
+    name: str = field(metadata={"attr": "case"})
+    fidelity: str = field(metadata=PACKING)
+    h_d: float = field(metadata=PACKING)
     theta: float
     H_com: float | None
-    width_d: float
-    seed: int
+    width_d: float = field(metadata=PACKING)
+    seed: int = field(metadata=PACKING)
+    packing: str  # name of the shared settled packing, h<h>_w<w>_s<seed>[_d<d>][_g<g>]
+    description: str = field(metadata=ANALYSIS_ONLY)  # the scene's description
     stages: str  # "slope" or "slope+flat"
     slope_stop: str  # "distance" | "duration" | "steady"
     duration_s: float
     steady_tol: float
-    steady_window_s: float
+    steady_window_s: float  # shortest steady window [s]; see steady_window_required_s
+    steady_min_T: float  # the steady window is at least this many acceleration times T
+    steady_blocks: int  # blocks of the steady window whose means are regressed on time
+    steady_k: float  # steady when |slope| < steady_k * SE (and the drift < steady_tol)
+    steady_rheology: dict = field(hash=False)  # mu0, beta, nu of the T that sizes the window
     flat_max_s: float
     v_stop: float
     outputs: dict = field(hash=False)
-    material: dict = field(hash=False)
-    numerics: dict = field(hash=False)
+    material: dict = field(hash=False, metadata={**PACKING, **BARE})  # d and g: the case's own
+    numerics: dict = field(hash=False, metadata={**PACKING, **BARE})
 
     @property
-    def packing(self) -> str:
-        """Name of the shared settled packing of this case."""
-        return f"h{_fmt(self.h_d)}_w{_fmt(self.width_d)}_s{self.seed}"
+    def acceleration_time_s(self) -> float:
+        """T [s] of the model (Eq. 9, theory.acceleration_time) for the nominal thickness
+        h_d * d, this angle and ``steady_rheology``: the time scale of the steady window."""
+        import theory
+
+        d = self.material["d"]
+        return float(theory.acceleration_time(self.h_d * d, d, self.theta, theory.Rheology(**self.steady_rheology),
+                                              g=self.material["g"]))
+
+    @property
+    def steady_window_required_s(self) -> float:
+        """Shortest window [s] of the steady stop: max(steady_window_s, steady_min_T * T).
+        The deck rounds it up to whole blocks of whole output steps."""
+        return max(self.steady_window_s, self.steady_min_T * self.acceleration_time_s)
 
     @property
     def has_flat(self) -> bool:
@@ -74,61 +136,209 @@ class Case:
             return None
         return self.H_com / math.sin(math.radians(self.theta))
 
-    def packing_attributes(self) -> dict:
-        """The parameters that decide the settled packing (shared across cases)."""
-        out = {"fidelity": self.fidelity, "h_d": self.h_d, "width_d": self.width_d, "seed": self.seed}
-        out.update({k: (v if v is not None else "none") for k, v in self.material.items()})
-        out.update(self.numerics)
+    def _flat(self, keep) -> dict:
+        """Fields for which ``keep(field)`` holds, flattened: a dict field gives
+        ``<field>.<key>`` (``outputs.com_every_s``), or ``<key>`` if marked BARE."""
+        out: dict = {}
+        for f in fields(self):
+            if not keep(f):
+                continue
+            value = getattr(self, f.name)
+            if isinstance(value, dict):
+                prefix = "" if f.metadata.get("bare") else f"{f.name}."
+                items = {f"{prefix}{k}": v for k, v in value.items()}
+            else:
+                items = {f.metadata.get("attr", f.name): value}
+            for key, v in items.items():
+                if key in out:
+                    raise ValueError(f"Case attribute '{key}' is given twice (field '{f.name}'): rename one")
+                out[key] = _attr_value(v)
         return out
 
     def attributes(self) -> dict:
-        """Every case parameter, flat, for HDF5 attributes (None -> "none")."""
-        return {
-            "scene": self.scene,
-            "case": self.name,
-            "theta": self.theta,
-            "H_com": self.H_com if self.H_com is not None else "none",
-            "stages": self.stages,
-            "slope_stop": self.slope_stop,
-            "duration_s": self.duration_s,
-            **self.packing_attributes(),
-        }
+        """Every case parameter (every field), flat, for HDF5 attributes (None -> "none")."""
+        return self._flat(lambda f: True)
+
+    def run_attributes(self) -> dict:
+        """The parameters that shape the LAMMPS run: every field but the ANALYSIS_ONLY ones."""
+        return self._flat(lambda f: not f.metadata.get("analysis_only"))
+
+    def packing_attributes(self) -> dict:
+        """The parameters that decide the settled packing (shared across cases)."""
+        return self._flat(lambda f: f.metadata.get("packing"))
+
+    def settings(self, scope: str = "run") -> str:
+        """One JSON string of :meth:`packing_attributes` (``scope="packing"``),
+        :meth:`run_attributes` (``"run"``) or :meth:`attributes` (``"all"``):
+        the rerun trigger of a rule (snakemake compares it as a ``params`` entry)."""
+        attrs = {"packing": self.packing_attributes, "run": self.run_attributes, "all": self.attributes}[scope]()
+        return json.dumps(attrs, sort_keys=True, default=str)
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, also reading ``1.31e10`` and ``1e-3`` as floats (YAML 1.2;
+    PyYAML follows YAML 1.1, which needs a dot and an exponent sign: ``1.31e+10``)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
 
 
 def load_config(path) -> dict:
     """Read a YAML config and validate it (defaults filled in) against the schema."""
     with open(path) as fh:
-        config = yaml.safe_load(fh)
+        config = yaml.load(fh, Loader=_Loader)  # noqa: S506 (a SafeLoader)
     return validate_config(config)
 
 
 def validate_config(config: dict) -> dict:
-    """Schema validation with defaults (snakemake's ``validate``), then semantics.
+    """A checked copy of ``config``, defaults filled in (:func:`check_config`).
 
     The numerical stability of each fidelity is checked one layer down, by
     :func:`analysis.dem.stability.validate_config` (which calls this first).
     """
-    from snakemake.utils import validate
-
     config = copy.deepcopy(config)
-    validate(config, str(SCHEMA))
-    cases_from_config(config)  # semantic checks raise ValueError naming the key
+    check_config(config)
     return config
+
+
+def check_config(config: dict) -> dict:
+    """Check ``config`` in place (snakemake's ``config``); raise :class:`ConfigError` naming the key.
+
+    1. strings that read as numbers where the schema wants a number become numbers
+       (``E: 1.31e10`` is a string to PyYAML and to snakemake's config loader);
+    2. the JSON schema, defaults filled in; every error is given as ``key.path: problem``,
+       unknown keys with the nearest known one;
+    3. the rules the schema cannot express (:func:`cases_from_config`).
+    """
+    if not isinstance(config, dict):
+        raise ConfigError(f"config: expected a mapping of keys (material, fidelities, scenes, ...), got {config!r}")
+    coerce_numbers(config)
+    problems: list[str] = []
+    for error in sorted(_validator().iter_errors(config), key=lambda e: [str(p) for p in e.absolute_path]):
+        problems += [line for line in _describe(error) if line not in problems]
+    if problems:
+        raise ConfigError(problems[0] if len(problems) == 1 else
+                          f"{len(problems)} problems in the config:\n  - " + "\n  - ".join(problems))
+    cases_from_config(config)  # semantic checks raise ConfigError naming the key
+    return config
+
+
+def _schema() -> dict:
+    with open(SCHEMA) as fh:
+        return yaml.load(fh, Loader=_Loader)  # noqa: S506 (a SafeLoader)
+
+
+def _validator():
+    """A JSON-schema validator of the config that fills in the schema's defaults."""
+    from jsonschema import Draft202012Validator, validators
+
+    check_properties = Draft202012Validator.VALIDATORS["properties"]
+
+    def properties_with_defaults(validator, properties, instance, schema):
+        if isinstance(instance, dict):
+            for key, sub in properties.items():
+                if "default" in sub:
+                    instance.setdefault(key, copy.deepcopy(sub["default"]))
+        yield from check_properties(validator, properties, instance, schema)
+
+    return validators.extend(Draft202012Validator, {"properties": properties_with_defaults})(_schema())
+
+
+def _key(parts) -> str:
+    """``['scenes', 'steady', 'theta', 1]`` -> ``'scenes.steady.theta[1]'``."""
+    out = ""
+    for part in parts:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out or "config"
+
+
+def _describe(error) -> list[str]:
+    """``key.path: problem`` lines of one schema error."""
+    path = list(error.absolute_path)
+    if error.validator == "additionalProperties" and error.validator_value is False and isinstance(error.instance, dict):
+        known = sorted(error.schema.get("properties", {}))
+        lines = []
+        for key in error.instance:
+            if key not in known:
+                near = difflib.get_close_matches(str(key), known, n=1)
+                hint = f" (did you mean '{near[0]}'?)" if near else ""
+                lines.append(f"{_key(path + [key])}: unknown key{hint}; known here: {', '.join(known)}")
+        return lines
+    return [f"{_key(path)}: {error.message}"]
+
+
+def _resolve(schema: dict, root: dict) -> dict:
+    while isinstance(schema, dict) and "$ref" in schema:
+        ref = schema["$ref"]
+        if not ref.startswith("#/"):
+            raise ValueError(f"schema: only local $ref are supported, got {ref!r}")
+        target = root
+        for part in ref[2:].split("/"):
+            target = target[part]
+        schema = {**target, **{k: v for k, v in schema.items() if k != "$ref"}}
+    return schema
+
+
+def _as_number(text: str, types: list[str]):
+    """``text`` as an int or float if it reads as one that ``types`` allows, else None."""
+    try:
+        number = float(text.strip().replace("_", ""))
+    except ValueError:
+        return None
+    if not math.isfinite(number):
+        return None
+    if "integer" in types and number.is_integer():
+        return int(number)
+    return number if "number" in types else None
+
+
+def coerce_numbers(config: dict, schema: dict | None = None) -> dict:
+    """Turn strings that read as numbers into numbers wherever the schema asks for one, in place.
+
+    YAML 1.1 (PyYAML, and snakemake's config loader) reads ``1.31e10`` and ``1e-3``
+    as strings.  A string that does not read as a number is left alone: the schema
+    then refuses it naming the key (``scenes.s.duration_s: 'abc' is not of type 'number'``).
+    """
+    root = schema or _schema()
+
+    def walk(value, sub):
+        sub = _resolve(sub, root) if isinstance(sub, dict) else {}
+        types = sub.get("type", [])
+        types = [types] if isinstance(types, str) else list(types)
+        if isinstance(value, str) and {"number", "integer"} & set(types) and "string" not in types:
+            number = _as_number(value, types)
+            return value if number is None else number
+        if isinstance(value, float) and "integer" in types and "number" not in types and value.is_integer():
+            return int(value)  # seed: 1e3
+        if isinstance(value, dict):
+            props, extra = sub.get("properties", {}), sub.get("additionalProperties")
+            for key in list(value):
+                child = props.get(key, extra if isinstance(extra, dict) else None)
+                if child is not None:
+                    value[key] = walk(value[key], child)
+        elif isinstance(value, list) and isinstance(sub.get("items"), dict):
+            for i, item in enumerate(value):
+                value[i] = walk(item, sub["items"])
+        return value
+
+    return walk(config, root)
 
 
 def _fidelity(config: dict, name: str, scene: str) -> dict:
     """Numerical settings of fidelity ``name``, schema defaults filled in."""
-    from snakemake.utils import validate
-
     fidelities = config.get("fidelities", {})
     if name not in fidelities and name != "default":
-        raise ValueError(
+        raise ConfigError(
             f"scenes.{scene}.fidelity: '{name}' is not defined under 'fidelities' "
             f"(defined: {sorted(fidelities) or 'none'})"
         )
     settings = copy.deepcopy(fidelities.get(name, {}))
     wrapper = {"scenes": {"_": {"h_d": [1], "theta": [1]}}, "fidelities": {"_": settings}}
-    validate(wrapper, str(SCHEMA))
+    _validator().validate(wrapper)
     return wrapper["fidelities"]["_"]
 
 
@@ -136,44 +346,66 @@ def _check_scene(name: str, scene: dict) -> None:
     """Rules the JSON schema cannot express; messages name the offending key."""
     stop = scene["slope_stop"]
     if stop == "distance" and "H_com" not in scene:
-        raise ValueError(f"scenes.{name}.slope_stop: 'distance' needs scenes.{name}.H_com (COM drop heights [m])")
+        raise ConfigError(f"scenes.{name}.slope_stop: 'distance' needs scenes.{name}.H_com (COM drop heights [m])")
     if scene["stages"] == "slope+flat" and stop != "distance":
-        raise ValueError(
+        raise ConfigError(
             f"scenes.{name}.stages: 'slope+flat' needs slope_stop: distance "
             f"(the flat stage starts when the COM has travelled H_com/sin(theta)), got '{stop}'"
         )
     if stop != "distance" and "H_com" in scene:
-        raise ValueError(f"scenes.{name}.H_com: only used with slope_stop: distance, got slope_stop '{stop}'")
-    if stop == "steady" and scene["steady_window_s"] * 3 > scene["duration_s"]:
-        raise ValueError(
-            f"scenes.{name}.duration_s: must be at least 3 steady windows "
-            f"({3 * scene['steady_window_s']} s), got {scene['duration_s']} s"
+        raise ConfigError(f"scenes.{name}.H_com: only used with slope_stop: distance, got slope_stop '{stop}'")
+    if scene["outputs"]["profiles_average"] == "window" and stop != "steady":
+        raise ConfigError(
+            f"scenes.{name}.outputs.profiles_average: 'window' averages over the steady window and "
+            f"needs slope_stop: steady, got '{stop}' (use 'snapshot')"
         )
     out = scene["outputs"]
     for key in ("profiles_every_s", "dumps_every_s"):
         if out.get(key) is not None and out[key] < out["com_every_s"]:
-            raise ValueError(f"scenes.{name}.outputs.{key}: must be >= com_every_s ({out['com_every_s']} s)")
+            raise ConfigError(f"scenes.{name}.outputs.{key}: must be >= com_every_s ({out['com_every_s']} s)")
+    narrow = [w for w in scene.get("width_d", []) if w < MIN_WIDTH_D]
+    if narrow:
+        raise ConfigError(
+            f"scenes.{name}.width_d: {narrow[0]:g} d is narrower than {MIN_WIDTH_D} d: the periodic box must "
+            f"hold the neighbour cutoff (1.2 d + skin on each side of a grain) plus a few grains, otherwise "
+            f"grains touch their own periodic images and the layer flows as one column"
+        )
+    profiled = out.get("profiles_every_s") is not None or out.get("dumps_every_s") is not None
+    if profiled and out["profile_bin_d"] > min(scene["h_d"]):
+        raise ConfigError(
+            f"scenes.{name}.outputs.profile_bin_d: {out['profile_bin_d']:g} d is thicker than the thinnest "
+            f"layer of the scene (h_d = {min(scene['h_d']):g}): a depth profile needs bins inside the layer"
+        )
 
 
 def cases_from_config(config: dict) -> list[Case]:
-    """All cases of all scenes, in config order.  Raises ValueError on bad input."""
+    """All cases of all scenes, in config order.  Raises ConfigError (a ValueError) on bad input."""
     material = dict(config.get("material", {}))
     if material.get("damping") == "coeff_restitution" and material.get("restitution") is None:
-        raise ValueError("material.restitution: needed (0 < e <= 1) when material.damping is 'coeff_restitution'")
+        raise ConfigError("material.restitution: needed (0 < e <= 1) when material.damping is 'coeff_restitution'")
     cases: list[Case] = []
     for scene_name, scene in config["scenes"].items():
         if not scene_name.replace("_", "").replace("-", "").isalnum():
-            raise ValueError(f"scenes.{scene_name}: scene names may hold letters, digits, '_' and '-' only")
+            raise ConfigError(f"scenes.{scene_name}: scene names may hold letters, digits, '_' and '-' only")
         _check_scene(scene_name, scene)
         numerics = _fidelity(config, scene["fidelity"], scene_name)
-        lists = {key: list(scene.get(key, [None])) for key in SWEPT}
+        lists = {key: list(scene.get(key, [material.get(key)] if key in MATERIAL_SWEPT else [None]))
+                 for key in SWEPT}
         for key, values in lists.items():
             if len(set(values)) != len(values):
-                raise ValueError(f"scenes.{scene_name}.{key}: repeated values {values}")
+                raise ConfigError(f"scenes.{scene_name}.{key}: repeated values {values}")
         swept = [key for key in SWEPT if len(lists[key]) > 1]
         for combo in itertools.product(*(lists[key] for key in SWEPT)):
             p = dict(zip(SWEPT, combo))
             parts = [f"h{_fmt(p['h_d'])}"] + [f"{NAME_PREFIX[k]}{_fmt(p[k])}" for k in swept if k != "h_d"]
+            if any(c.scene == scene_name and c.name == "_".join(parts) for c in cases):
+                raise ConfigError(f"scenes.{scene_name}: two cases would be named {'_'.join(parts)} "
+                                  f"(values that differ beyond 6 significant digits)")
+            # the case's own d and g; its packing is named by them only where they differ
+            # from the material's, so that packings made at the material's values keep their names
+            case_material = {**material, **{k: p[k] for k in MATERIAL_SWEPT if p[k] is not None}}
+            packing = f"h{_fmt(p['h_d'])}_w{_fmt(p['width_d'])}_s{int(p['seed'])}" + "".join(
+                f"_{NAME_PREFIX[k]}{_fmt(p[k])}" for k in MATERIAL_SWEPT if p[k] != material.get(k))
             cases.append(
                 Case(
                     scene=scene_name,
@@ -184,31 +416,61 @@ def cases_from_config(config: dict) -> list[Case]:
                     H_com=None if p["H_com"] is None else float(p["H_com"]),
                     width_d=float(p["width_d"]),
                     seed=int(p["seed"]),
+                    packing=packing,
+                    description=scene.get("description", ""),
                     stages=scene["stages"],
                     slope_stop=scene["slope_stop"],
                     duration_s=float(scene["duration_s"]),
                     steady_tol=float(scene["steady_tol"]),
                     steady_window_s=float(scene["steady_window_s"]),
+                    steady_min_T=float(scene["steady_min_T"]),
+                    steady_blocks=int(scene["steady_blocks"]),
+                    steady_k=float(scene["steady_k"]),
+                    steady_rheology=dict(scene["steady_rheology"]),
                     flat_max_s=float(scene["flat_max_s"]),
                     v_stop=float(scene["v_stop"]),
                     outputs=dict(scene["outputs"]),
-                    material=material,
+                    material=case_material,
                     numerics=dict(numerics),
                 )
             )
+            if cases[-1].slope_stop == "steady":
+                _check_steady(scene_name, cases[-1])
     return cases
+
+
+def _check_steady(scene: str, case: Case) -> None:
+    """A steady case must be able to flow (tan theta > mu0 of steady_rheology) and its
+    duration_s must hold two windows: one to reach the steady state, one to see it."""
+    mu0 = case.steady_rheology["mu0"]
+    if math.tan(math.radians(case.theta)) <= mu0:
+        raise ConfigError(
+            f"scenes.{scene}.theta: {case.theta:g} deg is at or below the angle of repose of "
+            f"steady_rheology (mu0 = {mu0:g}, {math.degrees(math.atan(mu0)):.2f} deg): no steady flow to wait for"
+        )
+    window = case.steady_window_required_s
+    if case.duration_s < 2 * window:
+        raise ConfigError(
+            f"scenes.{scene}.duration_s: {case.duration_s:g} s is shorter than two steady windows "
+            f"(2 x {window:.3g} s) for case {case.name} (window = max(steady_window_s = "
+            f"{case.steady_window_s:g} s, steady_min_T = {case.steady_min_T:g} x T = "
+            f"{case.acceleration_time_s:.3g} s)): one window to become steady, one to see it"
+        )
 
 
 def packings_from_cases(cases: list[Case]) -> dict[tuple[str, str], Case]:
     """One representative case per shared packing, keyed by (fidelity, packing).
 
-    Two scenes that use the same fidelity name must agree on its settings,
-    otherwise their packings would silently differ.
+    Cases sharing a packing name must agree on everything that decides it
+    (:meth:`Case.packing_attributes`), otherwise their packings would silently differ.
     """
     out: dict[tuple[str, str], Case] = {}
     for case in cases:
         key = (case.fidelity, case.packing)
-        if key in out and out[key].numerics != case.numerics:
-            raise ValueError(f"fidelity '{case.fidelity}': scenes disagree on its settings")
+        if key in out and out[key].packing_attributes() != case.packing_attributes():
+            a, b = out[key].packing_attributes(), case.packing_attributes()
+            diff = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+            raise ConfigError(f"packing {case.fidelity}/{case.packing}: scenes {out[key].scene} and {case.scene} "
+                              f"disagree on {', '.join(diff)}")
         out.setdefault(key, case)
     return out

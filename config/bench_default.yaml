@@ -2,8 +2,6 @@
 # 40x its time step.  Same scenes as config/config.yaml, plus h = 48 d in the
 # acceleration scene (the overlap now passes).  Run:
 #   cd /tmp/bench_default && snakemake -s /work/main/Snakefile --configfile /work/main/config/bench_default.yaml -j2
-# Numbers use YAML floats with an explicit exponent sign (1.31e+10): PyYAML
-# reads 1.31e10 as a string, which the schema then refuses.
 material:
   d: 0.1               # mean grain diameter [m]
   poisson: 0.235
@@ -15,7 +13,7 @@ material:
 
 fidelities:
   fast:
-    E: 1.31e+10        # the paper's: softer grains flow 5-14 % faster and overlap more (docs/performance.md)
+    E: 1.31e10         # the paper's: softer grains flow 5-14 % faster and overlap more (docs/performance.md)
     dt_factor: 40      # 40x the paper's step: v_COM within the seed scatter; stable up to 60 at 24-48 d
     max_overlap_d: 0.05
 

@@ -1,21 +1,30 @@
 # Python helpers shared by the rules: config validation and the cases table.
+import os
 from pathlib import Path
 
-from snakemake.utils import validate
-
+from analysis.dem.budget import check_budget
 from analysis.dem.cost import expected_cpu_seconds, runtime_minutes
 from analysis.dem.stability import check_cases
-from analysis.scenes import cases_from_config, packings_from_cases
+from analysis.scenes import cases_from_config, check_config, packings_from_cases
 
 
-validate(config, "../schemas/config.schema.yaml")
+# In place: numbers written 1.31e10 read as numbers, schema (workflow/schemas/config.schema.yaml,
+# defaults filled in) and semantics; an error names its key and stops before anything runs.
+check_config(config)
 
 # One row per LAMMPS run, keyed by (scene, case); one per shared packing.
 CASES = {(c.scene, c.name): c for c in cases_from_config(config)}
-check_cases(config, list(CASES.values()))  # refuse settings outside the measured stable map
+# Refuse settings outside the measured stable map; once per (d, g), as check_cases looks at
+# one case per (scene, fidelity, h_d) only.
+for _dg in dict.fromkeys((c.material["d"], c.material["g"]) for c in CASES.values()):
+    check_cases(config, [c for c in CASES.values() if (c.material["d"], c.material["g"]) == _dg])
+check_budget(config, list(CASES.values()))  # refuse cases predicted above a month of CPU
 PACKINGS = packings_from_cases(list(CASES.values()))
 RANKS = config["ranks"]
 TEMPLATES = Path(workflow.basedir) / "lammps_inputs"
+# For `--use-conda`: workflow/envs/longrunout.post-deploy.sh installs the project from here
+# (set here, for the env snakemake creates; not read by the workflow).
+os.environ.update(LONGRUNOUT_ROOT=str(workflow.basedir))
 # Decks are re-rendered when the code that turns settings into numbers changes.
 RENDER_CODE = [Path(workflow.basedir) / "analysis" / "dem" / name for name in ("decks.py", "contact.py", "packing.py")]
 
@@ -24,7 +33,7 @@ wildcard_constraints:
     scene="|".join(sorted({scene for scene, _ in CASES})) or "NONE",
     case=r"h[0-9.]+(_[a-zA-Z]+[0-9.eE+-]+)*",
     fidelity=r"[A-Za-z0-9_-]+",
-    packing=r"h[0-9.]+_w[0-9.]+_s[0-9]+",
+    packing=r"h[0-9.]+_w[0-9.]+_s[0-9]+(_[dg][0-9.eE+-]+)*",
 
 
 def case_of(wildcards):
@@ -36,18 +45,18 @@ def case_of(wildcards):
     return CASES[key]
 
 
-def settings_of(case, packing=False):
-    """The settings of a case (or of its packing) as one JSON string: a params
-    entry whose change makes snakemake rerun the rule (rerun trigger 'params';
-    snakemake does not look inside the Case object itself)."""
-    import json
-
-    attrs = case.packing_attributes() if packing else case.attributes()
-    return json.dumps(attrs, sort_keys=True, default=str)
+def settings_of(case, scope="run"):
+    """The rerun trigger of a job, as a params entry (snakemake compares its text
+    and does not look inside the Case object itself), built from the fields of Case.
+    Scope "packing": what decides the settled packing (packing rules); "run": every
+    field that shapes the LAMMPS run (render_flow, run_flow); "all": every field,
+    the analysis-only ones (the scene's description) included (the HDF5 rules, which
+    write them all as attributes)."""
+    return case.settings(scope)
 
 
 def packing_of(wildcards):
-    """A representative Case of a shared packing (fidelity, h, width, seed)."""
+    """A representative Case of a shared packing (fidelity, h, width, d, g, seed)."""
     return PACKINGS[(wildcards.fidelity, wildcards.packing)]
 
 
@@ -77,20 +86,30 @@ def _has_profiles(case) -> bool:
     return case.outputs.get("profiles_every_s") is not None
 
 
+def _ensemble_key(case) -> tuple:
+    """Every swept parameter but the seed (as analysis.science.ensemble groups the results)."""
+    return (case.scene, case.h_d, case.theta, case.H_com, case.width_d, case.material.get("d"),
+            case.material.get("g"))
+
+
 def select_cases(cases) -> dict:
     """Which configured cases (``analysis.scenes.Case``) feed which science target.
 
-    steady: steady-scene cases with profiles (calibration); acceleration: Figure 3;
-    deceleration: the thickest deceleration case with profiles (Figure 4) or None;
-    runout: every slope+flat case with H_com of the runout and deceleration scenes (Figure 5).
+    steady: steady-scene cases with profiles (the calibration fit); steady_holdout: the cases of a
+    scene named ``steady_holdout`` with profiles (measured and checked, not fitted);
+    acceleration: Figure 3; deceleration: every seed of the thickest deceleration case with
+    profiles (Figure 4; empty list if none); runout: every slope+flat case with H_com of the
+    runout and deceleration scenes (Figure 5).  Seeds are never split: a list holds every seed.
     """
     cases = list(cases)
     by = lambda scene: [c for c in cases if c.scene == scene]  # noqa: E731
     dec = [c for c in by("deceleration") if c.has_flat and _has_profiles(c)]
+    top = max(dec, key=lambda c: (c.h_d, c.H_com or 0.0)) if dec else None
     return {
         "steady": [c for c in by("steady") if _has_profiles(c)],
+        "steady_holdout": [c for c in by("steady_holdout") if _has_profiles(c)],
         "acceleration": by("acceleration"),
-        "deceleration": max(dec, key=lambda c: (c.h_d, c.H_com or 0.0)) if dec else None,
+        "deceleration": [c for c in dec if _ensemble_key(c) == _ensemble_key(top)] if top is not None else [],
         "runout": [c for s in ("runout", "deceleration") for c in by(s) if c.has_flat and c.H_com is not None],
     }
 
@@ -104,15 +123,20 @@ def science_targets(sel: dict) -> list[str]:
     """Figure and table paths for the scenes present; nothing without >= 2 steady angles."""
     if len({c.theta for c in sel["steady"]}) < 2:
         return []
-    out = ["results/calibration/rheology.json", "results/figures/mu_of_I.png"]
+    out = ["results/calibration/rheology.json", "results/figures/mu_of_I.png",
+           "results/tables/calibration_cases.csv", "results/tables/calibration_ensemble.csv",
+           "results/tables/calibration_check.csv", "results/tables/calibration_check.md"]
     if sel["acceleration"]:
         out += ["results/figures/fig3_com_velocity.png", "results/tables/fig3_errors.csv",
-                "results/tables/fig3_errors.md"]
-    if sel["deceleration"] is not None:
-        out += ["results/figures/fig4_flat_profiles.png"]
+                "results/tables/fig3_errors.md", "results/tables/fig3_ensemble.csv",
+                "results/tables/fig3_ensemble.md"]
+    if sel["deceleration"]:
+        out += ["results/figures/fig4_flat_profiles.png", "results/tables/fig4_ensemble.csv",
+                "results/tables/fig4_ensemble.md"]
     if sel["runout"]:
         out += ["results/figures/fig5_flat_distance.png", "results/tables/fig5_runout.csv",
-                "results/tables/fig5_runout.md"]
+                "results/tables/fig5_runout.md", "results/tables/fig5_ensemble.csv",
+                "results/tables/fig5_ensemble.md"]
     return out
 
 

@@ -12,7 +12,7 @@ rule render_flow:
         deck="results/{scene}/{case}/in.flow.lmp",
     params:
         case=case_of,
-        settings=lambda wc: settings_of(case_of(wc)),
+        settings=lambda wc: settings_of(case_of(wc), "run"),
     conda:
         "../envs/longrunout.yaml"
     log:
@@ -31,7 +31,7 @@ rule run_flow:
         raw=directory("results/{scene}/{case}/lammps"),
     params:
         case=case_of,
-        settings=lambda wc: settings_of(case_of(wc)),
+        settings=lambda wc: settings_of(case_of(wc), "run"),
     conda:
         "../envs/longrunout.yaml"
     log:

@@ -12,7 +12,7 @@ rule initial_packing:
         code=RENDER_CODE,
     params:
         case=packing_of,
-        settings=lambda wc: settings_of(packing_of(wc), packing=True),
+        settings=lambda wc: settings_of(packing_of(wc), "packing"),
     conda:
         "../envs/longrunout.yaml"
     log:
@@ -33,7 +33,7 @@ rule settle:
         layer="results/packings/{fidelity}/{packing}/layer.json",
     params:
         case=packing_of,
-        settings=lambda wc: settings_of(packing_of(wc), packing=True),
+        settings=lambda wc: settings_of(packing_of(wc), "packing"),
     conda:
         "../envs/longrunout.yaml"
     log:

@@ -9,7 +9,7 @@ rule com_series:
         "results/{scene}/{case}/com.h5",
     params:
         case=case_of,
-        settings=lambda wc: settings_of(case_of(wc)),
+        settings=lambda wc: settings_of(case_of(wc), "all"),
     conda:
         "../envs/longrunout.yaml"
     log:
@@ -29,7 +29,7 @@ rule depth_profiles:
         "results/{scene}/{case}/profiles.h5",
     params:
         case=case_of,
-        settings=lambda wc: settings_of(case_of(wc)),
+        settings=lambda wc: settings_of(case_of(wc), "all"),
     conda:
         "../envs/longrunout.yaml"
     log:
@@ -49,7 +49,7 @@ rule dump_profiles:
         "results/{scene}/{case}/profiles_dump.h5",
     params:
         case=case_of,
-        settings=lambda wc: settings_of(case_of(wc)),
+        settings=lambda wc: settings_of(case_of(wc), "all"),
     conda:
         "../envs/longrunout.yaml"
     log:

@@ -43,6 +43,12 @@ properties:
     description: Run settings outside the measured stable region (with a loud warning).
     type: boolean
     default: false
+  allow_expensive:
+    description: >
+      Run cases that the cost model (analysis.dem.cost) predicts to take more than
+      30 CPU-days each (analysis.dem.budget.MAX_CPU_DAYS); refused otherwise.
+    type: boolean
+    default: false
 
 $defs:
   fidelity:
@@ -66,8 +72,17 @@ $defs:
     properties:
       com_every_s: {type: number, exclusiveMinimum: 0, default: 0.05, description: "COM series interval [s]"}
       profiles_every_s: {type: [number, "null"], exclusiveMinimum: 0, default: null,
-                         description: "depth profiles interval [s]; null = no profiles"}
-      profile_bin_d: {type: number, exclusiveMinimum: 0, default: 1.0, description: "profile bin height [d]"}
+                         description: "depth profiles: interval between snapshots, or between the samples of a window average [s]; null = no profiles"}
+      profiles_average:
+        type: string
+        enum: [snapshot, window]
+        default: snapshot
+        description: >
+          snapshot = instantaneous profiles every profiles_every_s (comparable with the dumps);
+          window = (slope_stop steady only) profiles averaged over each block of the steady window,
+          sampled every profiles_every_s; profiles.h5 keeps the blocks of the final window
+      profile_bin_d: {type: number, exclusiveMinimum: 0, default: 1.0,
+                      description: "profile bin height [d]; at most the thinnest h_d of the scene (with profiles or dumps)"}
       dumps_every_s: {type: [number, "null"], exclusiveMinimum: 0, default: null,
                       description: "per-atom dump interval [s]; null = no dumps"}
       overlap_checks: {type: integer, minimum: 1, default: 10,
@@ -91,14 +106,38 @@ $defs:
         enum: [distance, duration, steady]
         default: duration
       duration_s: {type: number, exclusiveMinimum: 0, default: 20.0, description: "slope time (duration) or upper bound (steady, distance) [s]"}
-      steady_tol: {type: number, exclusiveMinimum: 0, default: 0.01, description: "relative change of v_COM between two windows"}
-      steady_window_s: {type: number, exclusiveMinimum: 0, default: 2.0}
+      steady_tol: {type: number, exclusiveMinimum: 0, default: 0.02,
+                   description: "steady: largest relative drift of v_COM over the window, |slope| W / mean v_COM"}
+      steady_window_s: {type: number, exclusiveMinimum: 0, default: 2.0,
+                        description: "steady: shortest window W [s]; W = max(steady_window_s, steady_min_T * T) (lammps_inputs/README.md)"}
+      steady_min_T:
+        type: number
+        exclusiveMinimum: 0
+        default: 5.0
+        description: >
+          steady: the window W is at least steady_min_T acceleration times T of the model
+          (Eq. 9, theory.acceleration_time of h_d*d, theta and steady_rheology), so it grows as h^(3/2)
+      steady_blocks: {type: integer, minimum: 8, default: 10,
+                      description: "steady: the window is cut into this many blocks; their means are regressed on time"}
+      steady_k: {type: number, exclusiveMinimum: 0, default: 2.0,
+                 description: "steady: the slope of v_COM(t) must be below steady_k standard errors"}
+      steady_rheology:
+        description: "steady: the mu(I) rheology that sets T (the project's DEM calibration at fidelity fast)"
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          mu0: {type: number, exclusiveMinimum: 0, default: 0.26}
+          beta: {type: number, exclusiveMinimum: 0, default: 1.0}
+          nu: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.79}
       flat_max_s: {type: number, exclusiveMinimum: 0, default: 30.0, description: "upper bound of the flat stage [s]"}
       v_stop: {type: number, exclusiveMinimum: 0, default: 0.005, description: "flat stage ends when |v_COM| < v_stop [m/s]"}
       h_d: {$ref: "#/$defs/list_of_positive", description: "settled thickness [d]"}
       theta: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 60}, description: "slope angle [deg]"}
       H_com: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}, description: "COM drop height [m]"}
-      width_d: {$ref: "#/$defs/list_of_positive", default: [96]}
+      width_d: {$ref: "#/$defs/list_of_positive", default: [96], description: "periodic width [d], at least 8 (analysis.scenes.MIN_WIDTH_D)"}
+      d: {$ref: "#/$defs/list_of_positive", description: "mean grain diameter [m], swept like theta; default: material.d"}
+      g: {$ref: "#/$defs/list_of_positive", description: "gravity [m/s^2], swept like theta; default: material.g"}
       seed: {type: array, minItems: 1, items: {type: integer, minimum: 1}, default: [1]}
       outputs: {$ref: "#/$defs/outputs", default: {}}
   list_of_positive:

@@ -1,0 +1,61 @@
+"""Refuse cases that would run for weeks, before anything runs.
+
+The cost model (:func:`analysis.dem.cost.cpu_seconds`: grains x steps x a
+measured cost per atom-step, for the stage's longest allowed duration) predicts
+each case's CPU time from its config alone.  A case predicted to need more than
+:data:`MAX_CPU_DAYS` CPU-days is almost always a typing slip (``h_d: [2400]``,
+``duration_s: 2e5``, ``dt_factor: 0.01``); config validation refuses it, naming
+the scene, the case, the keys that drive the cost and the predicted time, unless
+``allow_expensive: true``.
+"""
+from __future__ import annotations
+
+import sys
+import warnings
+
+from analysis.dem.cost import cpu_seconds
+from analysis.dem.stability import paper_time_step, predicted_atoms
+from analysis.scenes import Case, ConfigError, cases_from_config
+
+# 30 CPU-days: the paper's own fidelity (config/paper.yaml) needs at most ~1.1
+# CPU-days per case; a month of CPU for one run is beyond any plan of this project.
+MAX_CPU_DAYS = 30.0
+DAY_S = 86400.0
+
+
+def describe_cost(case: Case) -> str:
+    """The predicted CPU time of a case's flow stage and the keys that drive it, in words."""
+    num, mat = case.numerics, case.material
+    dt = num["dt_factor"] * paper_time_step(num["E"], mat["d"], mat["rho_p"])
+    span = case.duration_s + (case.flat_max_s if case.has_flat else 0.0)
+    span_keys = "duration_s + flat_max_s" if case.has_flat else "duration_s"
+    days = cpu_seconds(case, "flow") / DAY_S
+    return (f"predicted {days:.3g} CPU-days (h_d = {case.h_d:g}, width_d = {case.width_d:g}: "
+            f"~{predicted_atoms(case.h_d, case.width_d):.0f} grains; {span_keys} = {span:g} s at dt = {dt:.3g} s: "
+            f"{span / dt:.3g} steps; fidelity '{case.fidelity}': E = {num['E']:.3g} Pa, dt_factor = {num['dt_factor']:g})")
+
+
+def check_budget(config: dict, cases) -> list[str]:
+    """Cases predicted above :data:`MAX_CPU_DAYS`; raises :class:`ConfigError` unless ``allow_expensive``."""
+    problems = [f"scenes.{c.scene} (case {c.name}): {describe_cost(c)} > {MAX_CPU_DAYS:g} CPU-days"
+                for c in cases if cpu_seconds(c, "flow") > MAX_CPU_DAYS * DAY_S]
+    if problems and not config.get("allow_expensive", False):
+        raise ConfigError("cases predicted to run for more than a month of CPU (cost model analysis.dem.cost):\n  - "
+                          + "\n  - ".join(problems)
+                          + "\n(shorten duration_s / flat_max_s, thin h_d or width_d, raise dt_factor; "
+                            "or set allow_expensive: true to run them anyway)")
+    for text in problems:
+        message = f"WARNING (allow_expensive: true): {text}"
+        warnings.warn(message, stacklevel=2)
+        print(message, file=sys.stderr)
+    return problems
+
+
+def validate_config(config: dict) -> dict:
+    """Every check of a config before anything runs: :func:`analysis.dem.stability.validate_config`
+    (schema, semantics, numerical stability), then :func:`check_budget`."""
+    from analysis.dem.stability import validate_config as validate_numerics
+
+    config = validate_numerics(config)
+    check_budget(config, cases_from_config(config))
+    return config
