@@ -1,4 +1,5 @@
-"""mu(I) calibration (analysis.science.calibration) on synthetic steady profiles from theory."""
+"""Calibration (analysis.science.calibration) on synthetic steady flows made by the theory itself,
+with a known rheology, a known basal slip length, a dilated flowing layer, noise and several seeds."""
 from __future__ import annotations
 
 import json
@@ -13,60 +14,188 @@ sys.path.insert(0, str(Path(__file__).resolve().parent / "fixtures"))
 
 import theory  # noqa: E402
 from analysis.science import calibration as cal  # noqa: E402
-from make_fixtures import D, G, RHO_P, TRUE_RHEOLOGY, steady_case  # noqa: E402
+from analysis.science.models import PAPER, SLIP, load_model, load_models  # noqa: E402
+from make_fixtures import D, G, NU_SETTLED, RHO_P, TRUE_RHEOLOGY, TRUE_SLIP, TRUE_SLIP_D, steady_case  # noqa: E402
 
 THETAS = (17.0, 18.0, 19.0, 20.0, 22.0)
 
 
-def _cases(seed, noise_v=0.03, thetas=THETAS, h_ds=(24,), rh=TRUE_RHEOLOGY):
+def _cases(seed, noise_v=0.03, thetas=THETAS, h_ds=(24,), rh=TRUE_SLIP, seeds=(1, 2), scene="steady", **kw):
     rng = np.random.default_rng(seed)
     out = []
     for h_d in h_ds:
         for th in thetas:
-            com, prof, attrs = steady_case(th, h_d=h_d, noise_v=noise_v, rng=rng, rh=rh)
-            out.append(cal.measure_case(com, prof, attrs))
+            for s in seeds:
+                com, prof, attrs = steady_case(th, h_d=h_d, noise_v=noise_v, rng=rng, rh=rh, seed=s, scene=scene, **kw)
+                out.append(cal.measure_case(com, prof, attrs))
     return out
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
-def test_fit_recovers_mu0_beta_within_3_sigma(seed):
+def test_fit_recovers_mu0_beta_slip_within_3_sigma(seed):
     c = cal.calibrate(_cases(seed))
-    true = TRUE_RHEOLOGY
-    assert abs(c.mu0 - true.mu0) < 3 * c.mu0_err, (c.mu0, c.mu0_err)
-    assert abs(c.beta - true.beta) < 3 * c.beta_err, (c.beta, c.beta_err)
-    assert abs(c.nu - true.nu) < 3 * c.nu_err + 1e-12, (c.nu, c.nu_err)
+    m = c.models[SLIP]
+    e = m.errors
+    assert abs(c.mu0 - TRUE_SLIP.mu0) < 3 * c.mu0_err, (c.mu0, c.mu0_err)
+    assert abs(c.beta - TRUE_SLIP.beta) < 3 * c.beta_err, (c.beta, c.beta_err)
+    assert abs(c.nu - TRUE_SLIP.nu) < 3 * c.nu_err + 1e-12, (c.nu, c.nu_err)
+    assert abs(m.params["slip_length_d"] - TRUE_SLIP_D) < 3 * e["slip_length_d"], (m.params, e)
     # the error bars are informative, not huge
-    assert c.mu0_err < 0.01 and c.beta_err < 0.05
+    assert c.mu0_err < 0.01 and c.beta_err < 0.05 and e["slip_length_d"] < 0.1
+    # the paper's model is the same mu(I) without slip
+    assert c.models[PAPER].params == {k: m.params[k] for k in ("mu0", "beta", "nu")}
 
 
-def test_fit_recovers_other_rheology_two_thicknesses():
-    rh = theory.Rheology(mu0=0.3, beta=0.6, nu=0.75)
-    c = cal.calibrate(_cases(7, thetas=(18.5, 20.0, 22.0), h_ds=(20, 30), rh=rh))
-    assert abs(c.mu0 - rh.mu0) < 3 * c.mu0_err
-    assert abs(c.beta - rh.beta) < 3 * c.beta_err
-    j = c.to_json()
-    assert j["angles_deg"] == [18.5, 20.0, 22.0] and j["thicknesses_d"] == [20.0, 30.0]
+def test_standard_errors_are_calibrated_over_many_realisations():
+    """The pulls (estimate - truth)/sigma scatter like a unit normal: sigma is neither tiny nor huge."""
+    pulls = {"mu0": [], "beta": [], "slip_length_d": []}
+    for seed in range(12):
+        m = cal.calibrate(_cases(100 + seed, thetas=(17.0, 18.5, 20.0, 22.0))).models[SLIP]
+        truth = {"mu0": TRUE_SLIP.mu0, "beta": TRUE_SLIP.beta, "slip_length_d": TRUE_SLIP_D}
+        for k in pulls:
+            pulls[k].append((m.params[k] - truth[k]) / m.errors[k])
+    for k, p in pulls.items():
+        rms = float(np.sqrt(np.mean(np.square(p))))
+        assert 0.3 < rms < 2.0, (k, p)
 
 
-def test_noise_free_bias_is_small():
-    c = cal.calibrate(_cases(0, noise_v=0.0))
-    assert c.mu0 == pytest.approx(TRUE_RHEOLOGY.mu0, abs=2e-3)
-    assert c.beta == pytest.approx(TRUE_RHEOLOGY.beta, rel=0.02)
+def test_paper_law_fixture_gives_zero_slip():
+    c = cal.calibrate(_cases(5, rh=TRUE_RHEOLOGY))
+    m = c.models[SLIP]
+    assert abs(m.params["slip_length_d"]) < 3 * m.errors["slip_length_d"] + 1e-9
 
 
-def test_stresses_and_inertial_number_of_bagnold_profile():
+def test_covariance_of_mu0_beta_slip_is_full_and_positive():
+    c = cal.calibrate(_cases(0))
+    C = c.models[SLIP].cov
+    np.testing.assert_allclose(C, C.T)
+    assert np.all(np.linalg.eigvalsh(C) > 0)
+    # mu0 and beta anticorrelated (one thickness); slip length correlated with them through B(theta)
+    assert C[0, 1] < 0 and C[0, 3] != 0 and C[1, 3] != 0
+    assert c.linear["corr_mu0_beta"] == pytest.approx(C[0, 1] / math.sqrt(C[0, 0] * C[1, 1]))
+
+
+def test_group_points_pool_seeds_with_the_larger_error():
+    cases = _cases(0, thetas=(18.0, 20.0), seeds=(1, 2, 3))
+    rows = cal.group_rows(cases, [True] * len(cases))
+    assert [r["n_seeds"] for r in rows] == [3, 3]
+    for r, g in zip(rows, (cases[:3], cases[3:])):
+        x = np.array([c.I_mean for c in g])
+        assert r["I_mean_mean"] == pytest.approx(x.mean())
+        assert r["I_mean_sem"] == pytest.approx(x.std(ddof=1) / math.sqrt(3))
+        prop = math.sqrt(sum(c.I_err**2 for c in g)) / 3
+        assert r["I_mean_sigma"] == pytest.approx(max(r["I_mean_sem"], prop))
+        assert r["I_mean_resolved"] == pytest.approx(2 * r["I_mean_sem"])
+
+
+def test_one_seed_gives_nan_sem_not_zero():
+    cases = _cases(0, thetas=(18.0, 20.0), seeds=(1,))
+    rows = cal.group_rows(cases, [True, True])
+    assert all(math.isnan(r["I_mean_sem"]) and math.isnan(r["v_com_final_resolved"]) for r in rows)
+    c = cal.calibrate(cases)
+    check, _ = cal.calibration_check(c, cases)
+    assert all(math.isnan(r["v_com_dem_sem"]) and "one seed" in r["note"] for r in check)
+
+
+def test_flowing_thickness_makes_the_slip_model_match_and_settled_h_would_not():
+    cases = _cases(1)
+    c = cal.calibrate(cases)
+    rows, summary = cal.calibration_check(c, cases)
+    assert summary["fit_aim_met"] and summary["fit_max_abs_err_slip"] < 0.01
+    assert summary["fit_max_abs_err_paper"] > 0.1  # without slip the fixture is 12-17 % faster
+    hf = c.cases[0]["h_flow"]
+    assert hf == pytest.approx(c.cases[0]["h"] * NU_SETTLED / c.nu, rel=1e-12)
+    # the settled thickness (mixing h with the flowing nu) would be off by more than the aim allows here
+    rh = c.rheology(SLIP)
+    v_settled = float(theory.steady_com_velocity(c.cases[0]["h"], D, c.cases[0]["theta"], rh, G))
+    assert abs(v_settled / rows[0]["v_model_slip"] - 1) > 0.02
+
+
+def test_holdout_is_checked_not_fitted():
+    fit = _cases(2, thetas=(17.0, 18.0, 19.0, 20.0))
+    held = _cases(3, thetas=(18.5,), h_ds=(36,), scene="steady_holdout", average=True)
+    cases = fit + held
+    flags = [True] * len(fit) + [False] * len(held)
+    c = cal.calibrate(cases, in_fit=flags)
+    c_fit_only = cal.calibrate(fit)
+    assert c.mu0 == pytest.approx(c_fit_only.mu0) and c.beta == pytest.approx(c_fit_only.beta)
+    assert c.models[SLIP].params == pytest.approx(c_fit_only.models[SLIP].params)
+    rows, summary = cal.calibration_check(c, cases, flags)
+    held_rows = [r for r in rows if not r["in_fit"]]
+    assert len(held_rows) == 1 and held_rows[0]["n_seeds"] == 2 and held_rows[0]["scene"] == "steady_holdout"
+    assert summary["holdout_aim_met"] is True and summary["n_holdout_groups"] == 1
+    assert c.holdout == ["steady_holdout/h36_theta18.5_s1", "steady_holdout/h36_theta18.5_s2"]
+    lines = cal.check_summary_lines(summary)
+    assert "met" in lines[0] and "held-out" in lines[1]
+    _, s2 = cal.calibration_check(c_fit_only, fit)
+    assert s2["holdout_aim_met"] is None and "not tested" in cal.check_summary_lines(s2)[1]
+
+
+def test_a_slip_length_that_changes_with_angle_is_not_called_constant():
+    rng = np.random.default_rng(4)
+    cases = []
+    for th, s in ((17.0, 1.0), (18.5, 2.0), (20.0, 3.0), (22.0, 4.0)):
+        rh = theory.Rheology(mu0=0.26, beta=0.9, nu=0.8, slip_length_d=s)
+        for seed in (1, 2, 3):
+            cases.append(cal.measure_case(*steady_case(th, rng=rng, rh=rh, seed=seed)))
+    c = cal.calibrate(cases)
+    test = c.slip["fits"]["apparent"]["constant_test"]
+    assert test["constant"] is False and "NOT" in test["verdict"]
+    assert test["slope_per_deg"] == pytest.approx(0.6, rel=0.3)
+    c2 = cal.calibrate(_cases(6))
+    assert c2.slip["fits"]["apparent"]["constant_test"]["constant"] is True
+    assert "one thickness" in c2.slip["verdict"]
+
+
+def test_first_layer_and_local_basal_shear():
     com, prof, attrs = steady_case(20.0, noise_v=0.0, noise_nu=0.0)
     m = cal.measure_case(com, prof, attrs)
+    h = attrs["h"]
+    hf = h * NU_SETTLED / TRUE_SLIP.nu
+    y1 = h - 0.5 * D  # lowest bin
+    assert m.y_first == pytest.approx(y1)
+    assert m.u_first == pytest.approx(float(theory.steady_profile(y1 - (h - hf), hf, D, 20.0, TRUE_SLIP, G)))
+    s = cal.measure_slip(m, hf)
+    assert s["u_app"] == pytest.approx(float(theory.basal_slip_velocity(hf, D, 20.0, TRUE_SLIP, G)), rel=1e-6)
+    gd = float(theory.B_coefficient(20.0, TRUE_SLIP)) * math.sqrt(G * hf) / D  # theory's steady basal shear rate
+    assert s["gd_base_bulk"] == pytest.approx(gd, rel=1e-6)
+    assert s["u_app"] / s["gd_base_bulk"] / D == pytest.approx(TRUE_SLIP_D, rel=1e-6)
+    # the local basal shear rate is a finite-difference estimate over the lowest 3 d
+    assert m.gd_base_local == pytest.approx(gd, rel=0.15)
+
+
+def test_stresses_and_inertial_number_of_dilated_profile():
+    com, prof, attrs = steady_case(20.0, noise_v=0.0, noise_nu=0.0, rh=TRUE_RHEOLOGY)
+    m = cal.measure_case(com, prof, attrs)
     th = math.radians(20.0)
-    inside = prof["y"] > 0
-    np.testing.assert_allclose(m.N[inside], TRUE_RHEOLOGY.nu * RHO_P * G * math.cos(th) * prof["y"][inside], rtol=1e-12)
-    np.testing.assert_allclose(m.mu[inside], math.tan(th), rtol=1e-12)
+    top = attrs["h"] * (1 - NU_SETTLED / TRUE_RHEOLOGY.nu)  # flowing surface above the settled one (< 0)
+    full = prof["solid_fraction"][0] >= TRUE_RHEOLOGY.nu - 1e-12
+    depth = prof["y"][full] - top
+    np.testing.assert_allclose(m.N[full], TRUE_RHEOLOGY.nu * RHO_P * G * math.cos(th) * depth, rtol=1e-12)
+    np.testing.assert_allclose(m.mu[full], math.tan(th), rtol=1e-12)
     I_true = (math.tan(th) - TRUE_RHEOLOGY.mu0) / TRUE_RHEOLOGY.beta  # uniform in a Bagnold flow
     np.testing.assert_allclose(m.I[m.bulk], I_true, rtol=0.02)
-    # bulk excludes 3 d at the surface and 3 d at the base
     yb = prof["y"][m.bulk]
-    assert yb.min() >= 3 * D and yb.max() <= attrs["h"] - 3 * D
-    assert m.y_top == pytest.approx(0.0, abs=D / 2)
+    assert yb.min() >= m.y_top + 3 * D and yb.max() <= attrs["h"] - 3 * D
+    assert m.y_top == pytest.approx(top, abs=D / 2)
+
+
+def test_window_averaged_profiles_use_every_row_and_the_window_start():
+    rng = np.random.default_rng(0)
+    com, prof, attrs = steady_case(19.0, rng=rng, average=True)
+    assert cal.profiles_averaging(attrs) == "window"
+    m = cal.measure_case(com, prof, attrs)
+    assert m.n_snapshots == prof["time"].size == 6 and m.averaging == "window"
+    assert m.t_start == attrs["window_start"] and m.options["steady_window_from"] == "profiles.h5 window_start"
+    # snapshot files (or older files without the attribute): the present behaviour
+    com2, prof2, attrs2 = steady_case(19.0, rng=rng)
+    attrs2.pop("average")
+    m2 = cal.measure_case(com2, prof2, attrs2)
+    assert m2.averaging == "snapshot" and m2.options["steady_window_from"].startswith("v_COM within")
+    assert m.I_mean == pytest.approx(m2.I_mean, rel=0.02)
+    # com.h5's steady window (the DEM's steady stop) wins when given
+    m3 = cal.measure_case(com2, prof2, attrs2, com_attrs={"steady_window_start": 5.0})
+    assert m3.t_start == 5.0 and m3.n_snapshots == 7
 
 
 def test_shear_rate_exact_for_linear_profile():
@@ -108,14 +237,36 @@ def test_calibration_needs_two_angles():
         cal.calibrate(_cases(0, thetas=(20.0,)))
 
 
-def test_rheology_json_roundtrip(tmp_path):
+def test_rheology_json_carries_both_models_with_covariance(tmp_path):
     c = cal.calibrate(_cases(0))
     p = tmp_path / "rheology.json"
     p.write_text(json.dumps(c.to_json()))
-    rh = cal.load_rheology(p)
-    assert isinstance(rh, theory.Rheology) and rh.mu0 == pytest.approx(c.mu0)
     j = json.loads(p.read_text())
-    for key in ("mu0", "beta", "nu", "mu0_err", "beta_err", "nu_err", "angles_deg", "thicknesses_d",
-                "saturating", "linear_range_I", "cases", "settings"):
-        assert key in j
+    for key in ("schema", "default_model", "models", "mu0", "beta", "nu", "mu0_err", "beta_err", "nu_err",
+                "slip_length_d", "flowing_thickness", "slip", "angles_deg", "thicknesses_d", "n_seeds", "holdout",
+                "saturating", "linear_range_I", "groups", "cases", "settings"):
+        assert key in j, key
+    assert j["default_model"] == "paper" and j["slip_length_d"] == 0.0 and j["n_seeds"] == [2]
+    assert set(j["models"]) == {"paper", "slip", "slip_first_layer"}
+    assert j["models"]["paper"]["parameters"] == ["mu0", "beta", "nu"]
+    assert j["models"]["slip"]["parameters"] == ["mu0", "beta", "nu", "slip_length_d"]
+    assert np.shape(j["models"]["slip"]["cov"]) == (4, 4) and np.shape(j["models"]["paper"]["cov"]) == (3, 3)
     assert j["settings"]["n_top_d"] == 3.0 and j["settings"]["n_base_d"] == 3.0
+    # readers: the default is the paper's law (no slip)
+    rh = cal.load_rheology(p)
+    assert isinstance(rh, theory.Rheology) and rh.mu0 == pytest.approx(c.mu0) and rh.slip_length_d == 0.0
+    rs = cal.load_rheology(p, "slip")
+    assert rs.slip_length_d == pytest.approx(c.models[SLIP].params["slip_length_d"])
+    models = load_models(p)
+    np.testing.assert_allclose(models[SLIP].cov, c.models[SLIP].cov)
+    with pytest.raises(KeyError, match="no model"):
+        load_model(p, "nonsense")
+
+
+def test_old_rheology_json_still_loads(tmp_path):
+    p = tmp_path / "old.json"
+    p.write_text(json.dumps({"mu0": 0.26, "beta": 0.9, "nu": 0.8, "mu0_err": 0.01, "beta_err": 0.05,
+                             "nu_err": 0.002, "linear": {"cov": [[1e-4, -4e-4], [-4e-4, 2.5e-3]]}}))
+    m = load_models(p)
+    assert set(m) == {"paper"} and m["paper"].cov[0, 1] == pytest.approx(-4e-4)
+    assert m["paper"].errors["nu"] == pytest.approx(0.002)

@@ -47,7 +47,10 @@ def test_notebook_runs_on_fixtures(name, fixture_results, tmp_path):
                      if o.get("output_type") == "stream")
     assert str(fixture_results) in text
     if name == "calibration.ipynb":
-        assert '"mu0": 0.26' in text  # the fixtures' rheology is recovered
+        assert '"mu0": 0.26' in text and '"slip_length_d": 2.0' in text  # the fixtures' law is recovered
+        assert "Aim 1" in text and "Aim 2" in text and "met" in text
+    if name == "com_acceleration.ipynb":
+        assert "v_inf_resolved" in text and "err_slip_3T_end" in text
     images = sum(1 for c in nb.cells for o in c.get("outputs", []) if "image/png" in o.get("data", {}))
     assert images >= 1
 

@@ -1,10 +1,14 @@
-"""Calibration of the mu(I) rheology (Eqs. 3-5) from steady DEM flows on the slope.
+"""Calibration of the theory from steady DEM flows on the slope: mu(I) (Eqs. 3-5), the flowing
+solid fraction, and a Navier basal slip law.
 
-For each steady case (one angle theta, one thickness h):
+For each steady case (one angle theta, one thickness h, one seed):
 
 1. *Steady window.*  The profile snapshots used are those after the time ``t_start`` from
    which v_COM stays within ``tol`` (relative) of its final value (the mean of v_COM over the
-   last ``final_window_s``); at least ``min_snapshots`` snapshots are kept.
+   last ``final_window_s``); at least ``min_snapshots`` snapshots are kept.  When the
+   profiles file says it already holds the average over the final steady window (attribute
+   ``profiles_average = "window"``, see ``profiles_averaging``), every row is used as is.
+   v_COM of the case is its mean over t >= t_start, with a block standard error (5 blocks).
 2. *Stresses* from the depth-integrated weight (Eq. 3 with dv/dt = 0):
    N(y) = g cos(theta) int_{top}^y rho dy',  tau(y) = g sin(theta) int_{top}^y rho dy',
    rho = nu rho_p from the measured solid fraction (area fraction of unit-depth disks, so N
@@ -15,28 +19,65 @@ For each steady case (one angle theta, one thickness h):
    centred on each bin (a smoothed derivative).
 4. *Inertial number* I = gamma_dot d / sqrt(N / rho_p) (Eq. 4).
 5. *Bulk*: bins deeper than ``n_top`` grain diameters below the flowing free surface and
-   higher than ``n_base`` diameters above the base.  Excluded because (top) N -> 0 there, so
+   higher than ``n_base`` diameters above the base (y = h, the settled thickness below the
+   settled surface: the base does not move).  Excluded because (top) N -> 0 there, so
    I is dominated by noise and the dilute surface layer is not a dense flow obeying a local
-   rheology; (base) the rough base orders the first grain layers, the DEM has a non-zero slip
-   velocity there, and the derivative window would straddle the boundary.  With the default
-   5-bin (2 d either side) derivative window, 3 d on each side keeps every window inside
-   the material.  The flowing free surface is where the time-averaged nu crosses half its
-   bulk value.
+   rheology; (base) the rough base orders the first grain layers, the DEM slips there and
+   shears more than the bulk, and the derivative window would straddle the boundary.  With
+   the default 5-bin derivative window, 3 d on each side keeps every window inside the
+   material.  The flowing free surface is where the time-averaged nu crosses half its bulk value.
+6. *Base.*  First grain layer: u_first = v of the lowest bin whose nu is at least half the
+   bulk nu (the lowest flowing bin); local basal shear rate gamma_base = -dv/dy of a
+   least-squares line through the flowing bins within ``n_base`` d of the base;
+   ell_local = u_first / gamma_base.  Apparent slip (``measure_slip``): the bulk profile is
+   fitted (linear least squares) with the theory's steady shape on the flowing thickness,
+   v = A [1 - (y'/h_flow)^{3/2}] + u_app, y' = y - (h - h_flow) the depth below the theory's
+   surface; u_app is the velocity the bulk extrapolates to at the base, and 3 A / (2 h_flow)
+   its basal shear rate.  u_app - u_first is the extra shear of the basal layer (the DEM's
+   lowest grains shear more than the bulk law says).
 
-Fit of Eq. 5: per case the bulk-mean inertial number I_k is computed for each snapshot;
-its time mean and standard error (snapshots are ~1 s apart) give one point
-(I_k +- sigma_k, mu_k = tan theta_k).  The noise is in I (mu is set by the angle), so the
-model is fitted as  I = (mu - mu0) / beta  (scipy.optimize.curve_fit, absolute sigma);
-the standard errors are inflated by sqrt(chi^2/dof) when that exceeds 1 (scatter larger
-than the time noise, e.g. thickness effects that a local law does not have).
+Flowing thickness: h_flow = (mass per unit width)/(rho_p nu_flow) = h nu_settled / nu_flow with
+nu_flow the calibrated bulk solid fraction (``analysis.science.models.flowing_thickness``);
+the theory always gets (h_flow, nu_flow) together.
+
+Ensembles: cases are grouped over seeds (``analysis.science.ensemble``).  One point per group
+(theta, h) enters the fits: the mean over seeds, with sigma = max(sem over seeds,
+sqrt(sum sigma_t^2)/n) (sigma_t the time standard error of one seed's value over its steady
+snapshots; the larger of the two, so that two seeds that agree by chance do not get a tiny error).
+
+Fit of Eq. 5: the noise is in I (mu is set by the angle), so the model is fitted as
+I = (mu - mu0) / beta by weighted least squares (scipy.optimize.curve_fit, absolute sigma);
+the covariance of (mu0, beta) is inflated by chi^2/dof when that exceeds 1 (scatter larger than
+the noise, e.g. thickness effects that a local law does not have).  nu_flow = mean of the group
+bulk nu; its error the larger of the scatter between groups and the propagated noise; it is
+taken as uncorrelated with (mu0, beta).
+
+Slip law (the theory's Navier base, ``theory.Rheology(slip_length_d=...)``): the theory's steady
+slip velocity is u = ell gamma_th, gamma_th = B(theta) sqrt(g h_flow) / d the theory's steady
+basal shear rate, i.e. u = s B sqrt(g h_flow) with s = ell / d.  s is fitted to the measured
+slip velocities of all groups by weighted least squares, s = sum(u x / sigma^2) / sum(x^2/sigma^2),
+x = B sqrt(g h_flow); var(s) = 1 / sum(x^2/sigma^2), inflated by chi^2/dof when > 1.  x depends on
+(mu0, beta, nu), so the covariance of (mu0, beta, nu, s) is the block matrix
+[[C, C J^T], [J C, var(s) + J C J^T]] with J = ds/d(mu0, beta, nu) (finite differences).
+``slip_velocity = "apparent"`` (default) fits u_app: with it the theory's bulk profile and v_COM
+match the DEM's; ``"first_layer"`` fits u_first (reported as the third model,
+``slip_first_layer``): it misses the extra shear of the basal layer.  A fitted s < 0 (DEM slower
+than the no-slip theory) is clipped to 0 and said so.
+Whether one ell describes every flow: chi^2 of the per-group s_g = u_g / x_g about the fitted
+constant (p-value), and the weighted slopes of s_g against theta and against h_d (when the
+steady flows span more than one of them).  The slip share u / v_COM is reported per group with
+the constant-ell prediction 5 lambda / (2 + 5 lambda), lambda = ell / h_flow (a function of h only).
 """
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import optimize
+from scipy import optimize, stats
+
+from analysis.science import ensemble
+from analysis.science.models import PAPER, SLIP, Model, flowing_thickness, mass_thickness
 
 # Defaults (documented in the module docstring and in rheology.json).
 N_TOP_D = 3.0
@@ -44,9 +85,28 @@ N_BASE_D = 3.0
 WINDOW_BINS = 5
 STEADY_TOL = 0.05
 MIN_SNAPSHOTS = 3
+SLIP_VELOCITY = "apparent"
+SLIP_FIRST = "slip_first_layer"
+AIM_REL = 0.05  # the calibration check's aim: steady v_COM within 5 %
+AVERAGE_KEYS = ("average", "profiles_average")
 
 
 # ----------------------------------------------------------------------------- helpers
+def profiles_averaging(attrs) -> str:
+    """'window' if the profiles file holds block averages over the final steady window, else 'snapshot'.
+
+    Read from the profiles.h5 attribute ``average`` (``analysis.post.h5io.write_profiles``; also
+    accepted: ``profiles_average``, the config key); missing means snapshots (older files).
+    """
+    for k in AVERAGE_KEYS:
+        v = attrs.get(k)
+        if isinstance(v, bytes):
+            v = v.decode()
+        if isinstance(v, str) and v.strip().lower() in ("window", "snapshot"):
+            return v.strip().lower()
+    return "snapshot"
+
+
 def steady_start(time, v_com, tol=STEADY_TOL, final_window_s=None) -> float:
     """First time t_start after which |v_COM - v_final| <= tol |v_final| for all later samples.
 
@@ -119,6 +179,20 @@ def free_surface(y, nu) -> float:
     return float(y[i - 1] + f * (y[i] - y[i - 1]))
 
 
+def _sem_rows(x) -> float:
+    """Standard error over snapshots (rows) of per-snapshot values; NaN with < 2 finite values."""
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    return float(np.std(x, ddof=1) / math.sqrt(x.size)) if x.size > 1 else float("nan")
+
+
+def _line_slope(y, v) -> np.ndarray:
+    """-dv/dy of a least-squares line through the columns of v (..., ny) at positions y (ny,)."""
+    yy = y - y.mean()
+    vv = v - v.mean(axis=-1, keepdims=True)
+    return -np.sum(yy * vv, axis=-1) / np.sum(yy * yy)
+
+
 @dataclass
 class SteadyCase:
     """Measured rheology of one steady DEM case (time-averaged profiles, SI units)."""
@@ -147,23 +221,72 @@ class SteadyCase:
     v_com_final: float
     attrs: dict = field(default_factory=dict, repr=False)
     options: dict = field(default_factory=dict, repr=False)
+    scene: str = ""
+    seed: int | None = None
+    averaging: str = "snapshot"
+    v_com_time_sem: float = float("nan")
+    mass_h: float = float("nan")
+    v_snap: np.ndarray | None = field(default=None, repr=False)
+    u_first: float = float("nan")
+    u_first_err: float = float("nan")
+    y_first: float = float("nan")
+    gd_base_local: float = float("nan")
+    gd_base_local_err: float = float("nan")
+    slip: dict = field(default_factory=dict)
+
+    @property
+    def group(self) -> str:
+        return ensemble.group_name(self.case)
 
     def summary(self) -> dict:
-        return {"case": self.case, "theta": self.theta, "h": self.h, "h_d": self.h_d,
-                "mu": math.tan(math.radians(self.theta)), "I_mean": self.I_mean, "I_err": self.I_err,
-                "nu_mean": self.nu_mean, "nu_err": self.nu_err, "t_start": self.t_start,
-                "n_snapshots": self.n_snapshots, "n_bulk_bins": int(np.sum(self.bulk)),
-                "v_com_final": self.v_com_final,
-                "v_base_bin": float(self.v[np.nonzero(self.nu > 0)[0][-1]]),
-                "v_bulk_bottom": float(self.v[np.nonzero(self.bulk)[0][-1]]),
-                "I_bulk_min": float(np.nanmin(self.I[self.bulk])), "I_bulk_max": float(np.nanmax(self.I[self.bulk]))}
+        out = {"scene": self.scene, "case": self.case, "group": self.group, "seed": self.seed,
+               "theta": self.theta, "h": self.h, "h_d": self.h_d,
+               "mu": math.tan(math.radians(self.theta)), "I_mean": self.I_mean, "I_err": self.I_err,
+               "nu_mean": self.nu_mean, "nu_err": self.nu_err, "t_start": self.t_start,
+               "n_snapshots": self.n_snapshots, "profiles_average": self.averaging,
+               "steady_window_from": self.options.get("steady_window_from", ""),
+               "n_bulk_bins": int(np.sum(self.bulk)),
+               "v_com_final": self.v_com_final, "v_com_time_sem": self.v_com_time_sem,
+               "u_first": self.u_first, "u_first_err": self.u_first_err,
+               "gd_base_local": self.gd_base_local, "gd_base_local_err": self.gd_base_local_err,
+               "ell_local_d": self.ell_local_d,
+               "v_bulk_bottom": float(self.v[np.nonzero(self.bulk)[0][-1]]),
+               "I_bulk_min": float(np.nanmin(self.I[self.bulk])), "I_bulk_max": float(np.nanmax(self.I[self.bulk]))}
+        out.update(self.slip)
+        return out
+
+    @property
+    def ell_local_d(self) -> float:
+        """u_first / gamma_base (local) in grain diameters."""
+        if not (math.isfinite(self.gd_base_local) and self.gd_base_local > 0):
+            return float("nan")
+        return float(self.u_first / self.gd_base_local / self.d)
+
+
+def steady_window_start(com, attrs, com_attrs=None, tol=STEADY_TOL) -> tuple[float, str]:
+    """Start [s] of the steady window and where it comes from.
+
+    The DEM's own steady window when the files say it (``steady_window_start`` of com.h5, set by
+    the steady stop; else ``window_start`` of a window-averaged profiles.h5), otherwise
+    ``steady_start`` on the v_COM series (the last time v_COM left the ``tol`` band of its final value).
+    """
+    for src, a, key in (("com.h5 steady_window_start", com_attrs or {}, "steady_window_start"),
+                        ("profiles.h5 window_start", attrs, "window_start")):
+        v = a.get(key)
+        if v is not None and not (isinstance(v, str) and v == "none"):
+            return float(v), src
+    win = attrs.get("steady_window_s")
+    t0 = steady_start(com["time"], com["v_com"], tol=tol,
+                      final_window_s=float(win) if win not in (None, "none") else None)
+    return t0, f"v_COM within {tol:g} of its final value"
 
 
 def measure_case(com, profiles, attrs, n_top=N_TOP_D, n_base=N_BASE_D, window=WINDOW_BINS,
-                 tol=STEADY_TOL, min_snapshots=MIN_SNAPSHOTS) -> SteadyCase:
-    """Bulk rheology of one steady case from loaded ``com.h5`` and ``profiles.h5`` datasets.
+                 tol=STEADY_TOL, min_snapshots=MIN_SNAPSHOTS, com_attrs=None) -> SteadyCase:
+    """Bulk rheology and basal facts of one steady case from loaded ``com.h5`` and ``profiles.h5`` datasets.
 
-    ``attrs`` are the profiles file attributes (theta [deg], h [m], d [m], rho_p, g, bin_height).
+    ``attrs`` are the profiles file attributes (theta [deg], h [m], d [m], rho_p, g, bin_height);
+    ``com_attrs`` (optional) those of com.h5, for the DEM's steady window (``steady_window_start``).
     """
     theta = float(attrs["theta"])
     h = float(attrs["h"])
@@ -172,12 +295,15 @@ def measure_case(com, profiles, attrs, n_top=N_TOP_D, n_base=N_BASE_D, window=WI
     g = float(attrs["g"])
     dy = float(attrs.get("bin_height", np.median(np.diff(profiles["y"]))))
     y = np.asarray(profiles["y"], float)
-    win = attrs.get("steady_window_s")
-    t0 = steady_start(com["time"], com["v_com"], tol=tol,
-                      final_window_s=float(win) if win not in (None, "none") else None)
-    idx = select_snapshots(profiles["time"], t0, min_snapshots)
-    vx = np.asarray(profiles["vx"], float)[idx]
-    nus = np.asarray(profiles["solid_fraction"], float)[idx]
+    t0, t0_source = steady_window_start(com, attrs, com_attrs, tol)
+    averaging = profiles_averaging(attrs)
+    vx_all = np.atleast_2d(np.asarray(profiles["vx"], float))
+    if averaging == "window":
+        idx = np.arange(vx_all.shape[0])
+    else:
+        idx = select_snapshots(profiles["time"], t0, min_snapshots)
+    vx = vx_all[idx]
+    nus = np.atleast_2d(np.asarray(profiles["solid_fraction"], float))[idx]
     th = math.radians(theta)
     # per snapshot: stresses, shear rate and I
     w = overburden(y, nus, rho_p, dy)
@@ -203,17 +329,62 @@ def measure_case(com, profiles, attrs, n_top=N_TOP_D, n_base=N_BASE_D, window=WI
     Ik = np.nanmean(I_t[:, bulk], axis=1)  # bulk-mean I per snapshot
     nk = np.mean(nus[:, bulk], axis=1)
     ns = len(idx)
-    I_err = float(np.std(Ik, ddof=1) / math.sqrt(ns)) if ns > 1 else float("nan")
-    nu_err = float(np.std(nk, ddof=1) / math.sqrt(ns)) if ns > 1 else float("nan")
-    sel = np.asarray(com["time"]) >= t0
+    nu_bulk = float(np.mean(nk))
+    # the base: lowest flowing bin (first grain layer) and the local basal shear rate
+    flowing = (nu >= 0.5 * nu_bulk) & (y <= h + 0.5 * dy)
+    u_first = u_first_err = y_first = gdb = gdb_err = float("nan")
+    if np.any(flowing):
+        i1 = int(np.nonzero(flowing)[0][-1])
+        y_first = float(y[i1])
+        u_first = float(v[i1])
+        u_first_err = _sem_rows(vx[:, i1])
+        near = flowing & (y >= h - n_base * d)
+        if np.sum(near) >= 2:
+            gdb = float(_line_slope(y[near], v[near]))
+            gdb_err = _sem_rows(_line_slope(y[near], vx[:, near]))
+    tc = np.asarray(com["time"], float)
+    sel = tc >= t0
+    vsel = np.asarray(com["v_com"], float)[sel]
+    seed = attrs.get("seed")
     return SteadyCase(
         case=str(attrs.get("case", "")), theta=theta, h=h, h_d=float(attrs.get("h_d", h / d)), d=d,
         t_start=float(t0), n_snapshots=int(ns), y=y, v=v, nu=nu, gamma_dot=gd, N=N, tau=tau, I=I, mu=mu,
-        bulk=bulk, y_top=y_top, I_mean=float(np.mean(Ik)), I_err=I_err, nu_mean=float(np.mean(nk)),
-        nu_err=nu_err, v_com_final=float(np.mean(np.asarray(com["v_com"])[sel])), attrs=dict(attrs),
+        bulk=bulk, y_top=y_top, I_mean=float(np.mean(Ik)), I_err=_sem_rows(Ik), nu_mean=nu_bulk,
+        nu_err=_sem_rows(nk), v_com_final=float(np.mean(vsel)), attrs=dict(attrs),
         options={"n_top_d": float(n_top), "n_base_d": float(n_base), "window_bins": int(window),
-                 "steady_tol": float(tol), "min_snapshots": int(min_snapshots)},
+                 "steady_tol": float(tol), "min_snapshots": int(min_snapshots), "steady_window_from": t0_source},
+        scene=str(attrs.get("scene", "")), seed=None if seed in (None, "none") else int(seed), averaging=averaging,
+        v_com_time_sem=ensemble.block_sem(vsel), mass_h=mass_thickness(attrs), v_snap=vx,
+        u_first=u_first, u_first_err=u_first_err, y_first=y_first, gd_base_local=gdb, gd_base_local_err=gdb_err,
     )
+
+
+def measure_slip(c: SteadyCase, h_flow: float) -> dict:
+    """Apparent slip of one case: fit v = A [1 - (y'/h_flow)^{3/2}] + u_app on its bulk bins.
+
+    y' = y - (h - h_flow) is the depth below the theory's surface (the base stays at y = h).
+    Returns h_flow, u_app [m/s] and its error (time standard error over snapshots, or the
+    least-squares error with one averaged profile), v_top_fit = A, gd_base_bulk = 3 A / (2 h_flow)
+    [1/s], u_app_over_vcom and u_first_over_vcom.
+    """
+    yb = c.y[c.bulk]
+    yp = np.clip(yb - (c.h - h_flow), 0.0, h_flow)
+    X = np.column_stack([1.0 - (yp / h_flow) ** 1.5, np.ones_like(yp)])
+    coef, res, rank, _ = np.linalg.lstsq(X, c.v[c.bulk], rcond=None)
+    A, u = float(coef[0]), float(coef[1])
+    err = float("nan")
+    if c.v_snap is not None and c.v_snap.shape[0] > 1:
+        per = np.linalg.lstsq(X, c.v_snap[:, c.bulk].T, rcond=None)[0]
+        err = _sem_rows(per[1])
+    elif yb.size > 2:
+        r = c.v[c.bulk] - X @ coef
+        s2 = float(np.sum(r * r) / (yb.size - 2))
+        err = float(math.sqrt(s2 * np.linalg.inv(X.T @ X)[1, 1]))
+    vc = c.v_com_final
+    return {"h_flow": float(h_flow), "h_flow_d": float(h_flow / c.d), "u_app": u, "u_app_err": err,
+            "v_top_fit": A, "gd_base_bulk": 1.5 * A / h_flow,
+            "u_app_over_vcom": u / vc if vc else float("nan"),
+            "u_first_over_vcom": c.u_first / vc if vc else float("nan")}
 
 
 # ----------------------------------------------------------------------------- fits
@@ -223,11 +394,11 @@ def _inflate(cov, chi2, dof):
 
 
 def fit_linear(I, mu, sigma_I=None) -> dict:
-    """Eq. 5, mu = mu0 + beta I, fitted as I = (mu - mu0)/beta (noise in I).
+    """Eq. 5, mu = mu0 + beta I, fitted as I = (mu - mu0)/beta (noise in I), weighted least squares.
 
-    Returns mu0, beta, their standard errors and covariance, chi2, dof.  With ``sigma_I``
-    the errors are absolute and inflated by chi2/dof when that exceeds 1; without it they
-    come from the residual scatter.
+    Returns mu0, beta, their standard errors, covariance and correlation, chi2, dof.  With
+    ``sigma_I`` the errors are absolute and inflated by chi2/dof when that exceeds 1; without
+    it they come from the residual scatter.
     """
     I = np.asarray(I, float)
     mu = np.asarray(mu, float)
@@ -246,9 +417,14 @@ def fit_linear(I, mu, sigma_I=None) -> dict:
     dof = I.size - 2
     if absolute:
         cov = _inflate(cov, chi2, dof)
+    if not np.all(np.isfinite(cov)):  # two points and no sigma: exact line, no error estimate
+        cov = np.full((2, 2), np.nan)
     err = np.sqrt(np.diag(cov))
+    corr = float(cov[0, 1] / (err[0] * err[1])) if np.all(err > 0) else float("nan")
     return {"mu0": float(p[0]), "beta": float(p[1]), "mu0_err": float(err[0]), "beta_err": float(err[1]),
-            "cov": cov.tolist(), "chi2": chi2, "dof": int(dof), "n_points": int(I.size)}
+            "cov": cov.tolist(), "corr_mu0_beta": corr, "chi2": chi2, "dof": int(dof),
+            "chi2_dof": chi2 / dof if dof > 0 else float("nan"), "weighted": bool(absolute),
+            "n_points": int(I.size)}
 
 
 def mu_saturating(I, mu_s, mu_2, I0):
@@ -303,7 +479,7 @@ def linear_range(lin: dict, sat: dict, tol=0.01, I_max=1.0) -> tuple[float, floa
     if not np.any(good):
         return float("nan"), float("nan")
     # largest contiguous run of good points
-    best, start, cur = (0, 0), None, None
+    best, start = (0, 0), None
     for i, gflag in enumerate(np.append(good, False)):
         if gflag and start is None:
             start = i
@@ -314,8 +490,152 @@ def linear_range(lin: dict, sat: dict, tol=0.01, I_max=1.0) -> tuple[float, floa
     return float(Ig[best[0]]), float(Ig[best[1] - 1])
 
 
+def _group_sigma(sem_seeds, time_errs, n):
+    """max(sem over seeds, sqrt(sum time_err^2)/n), ignoring NaNs; NaN if neither is known."""
+    te = np.asarray([e for e in time_errs if e is not None and math.isfinite(e)], float)
+    prop = float(math.sqrt(np.sum(te**2)) / n) if te.size == n and n > 0 else float("nan")
+    cands = [x for x in (sem_seeds, prop) if math.isfinite(x)]
+    return max(cands) if cands else float("nan")
+
+
+def _slip_x(theta, mass_h, g, p) -> np.ndarray:
+    """x = B(theta) sqrt(g h_flow) [m/s] per group, h_flow = mass_h / nu: the theory's u_slip per unit s."""
+    from theory import B_coefficient, Rheology
+
+    rh = Rheology(mu0=p[0], beta=p[1], nu=p[2])
+    th = np.asarray(theta, float)
+    return np.asarray(B_coefficient(th, rh), float) * np.sqrt(g * np.asarray(mass_h, float) / p[2])
+
+
+def fit_slip_length(u, sigma_u, theta, mass_h, g, p, cov_p) -> dict:
+    """Weighted least-squares s = ell/d in u = s B(theta) sqrt(g h_flow), with (mu0, beta, nu) propagated.
+
+    u, sigma_u, theta, mass_h (= h_settled nu_settled): one entry per group; p = (mu0, beta, nu)
+    and cov_p their 3 x 3 covariance.  Returns s, s_err (all sources), s_err_data (slip data
+    only), chi2, dof, cov4 (covariance of mu0, beta, nu, s), and the per-group s_g, s_g_err.
+    """
+    u = np.asarray(u, float)
+    su = np.asarray(sigma_u, float)
+    weighted = bool(np.all(np.isfinite(su) & (su > 0)))
+    w = 1.0 / su**2 if weighted else np.ones_like(u)
+    p = np.asarray(p, float)
+
+    def s_of(q):
+        x = _slip_x(theta, mass_h, g, q)
+        return float(np.sum(w * u * x) / np.sum(w * x * x)), x
+
+    s, x = s_of(p)
+    res = u - s * x
+    dof = u.size - 1
+    chi2 = float(np.sum(w * res * res))
+    var = 1.0 / float(np.sum(w * x * x))
+    if weighted:
+        var *= max(1.0, chi2 / dof) if dof > 0 else 1.0
+    else:
+        var = var * chi2 / dof if dof > 0 else float("nan")
+    J = np.zeros(3)
+    C = np.asarray(cov_p, float)
+    for i in range(3):
+        sd = math.sqrt(C[i, i]) if math.isfinite(C[i, i]) and C[i, i] > 0 else 0.0
+        step = max(1e-3 * sd, 1e-7 * abs(p[i]), 1e-12)
+        up, dn = p.copy(), p.copy()
+        up[i] += step
+        dn[i] -= step
+        J[i] = (s_of(up)[0] - s_of(dn)[0]) / (2 * step)
+    C4 = np.zeros((4, 4))
+    C4[:3, :3] = C
+    C4[:3, 3] = C4[3, :3] = C @ J
+    C4[3, 3] = var + J @ C @ J
+    with np.errstate(invalid="ignore", divide="ignore"):
+        sg = u / x
+        sge = (su if weighted else np.full_like(u, np.nan)) / x
+    return {"s": s, "s_err": float(math.sqrt(C4[3, 3])) if math.isfinite(C4[3, 3]) else float("nan"),
+            "s_err_data": float(math.sqrt(var)) if math.isfinite(var) else float("nan"),
+            "chi2": chi2, "dof": int(dof), "chi2_dof": chi2 / dof if dof > 0 else float("nan"),
+            "weighted": weighted, "cov4": C4, "s_g": sg, "s_g_err": sge, "x": x}
+
+
+def _weighted_slope(x, y, sy):
+    """Weighted least-squares slope of y on x and its standard error (NaN if < 3 points or 1 x value)."""
+    x, y, sy = (np.asarray(a, float) for a in (x, y, sy))
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y, sy = x[ok], y[ok], sy[ok]
+    if x.size < 3 or np.unique(x).size < 2:
+        return float("nan"), float("nan")
+    w = 1.0 / sy**2 if np.all(np.isfinite(sy) & (sy > 0)) else np.ones_like(y)
+    X = np.column_stack([np.ones_like(x), x])
+    A = X.T @ (w[:, None] * X)
+    coef = np.linalg.solve(A, X.T @ (w * y))
+    cov = np.linalg.inv(A)
+    r = y - X @ coef
+    chi2 = float(np.sum(w * r * r))
+    dof = x.size - 2
+    cov = cov * (max(1.0, chi2 / dof) if np.all(np.isfinite(sy) & (sy > 0)) else chi2 / dof)
+    return float(coef[1]), float(math.sqrt(cov[1, 1]))
+
+
+def constant_slip_test(fit: dict, theta, h_d) -> dict:
+    """Does one slip length describe every group?  chi^2 about the constant and slopes vs theta, h."""
+    sg, se = np.asarray(fit["s_g"]), np.asarray(fit["s_g_err"])
+    s = fit["s"]
+    out = {"n_groups": int(sg.size)}
+    if sg.size < 2:
+        out.update(verdict="one steady flow: a constant slip length cannot be tested", constant=None)
+        return out
+    if np.all(np.isfinite(se) & (se > 0)):
+        chi2 = float(np.sum(((sg - s) / se) ** 2))
+        dof = sg.size - 1
+        p = float(stats.chi2.sf(chi2, dof))
+    else:
+        chi2, dof, p = float("nan"), sg.size - 1, float("nan")
+    st, st_err = _weighted_slope(theta, sg, se)
+    sh, sh_err = _weighted_slope(h_d, sg, se)
+    out.update(chi2=chi2, dof=int(dof), p_value=p, slope_per_deg=st, slope_per_deg_err=st_err,
+               slope_per_d=sh, slope_per_d_err=sh_err,
+               h_resolved=bool(np.unique(np.asarray(h_d, float)).size >= 2),
+               theta_resolved=bool(np.unique(np.asarray(theta, float)).size >= 2))
+    trend = [f"{name} {v:+.3g} ± {e:.2g} d per {unit}" for name, v, e, unit in
+             (("vs θ:", st, st_err, "degree"), ("vs h:", sh, sh_err, "d of thickness"))
+             if math.isfinite(v) and math.isfinite(e) and abs(v) > 2 * e]
+    if not math.isfinite(p):
+        verdict = "per-flow errors unknown (one seed, averaged profiles): constancy not tested"
+        constant = None
+    elif p >= 0.01 and not trend:
+        verdict = (f"a constant slip length describes the steady flows (χ²/dof = {chi2 / dof:.2f}, p = {p:.2g})")
+        constant = True
+    else:
+        verdict = (f"a constant slip length does NOT describe the steady flows (χ²/dof = {chi2 / dof:.2f}, "
+                   f"p = {p:.2g}" + ("; trend " + "; ".join(trend) if trend else "") + ")")
+        constant = False
+    if not out["h_resolved"]:
+        verdict += "; one thickness only: the scaling with h is not tested"
+    out.update(verdict=verdict, constant=constant)
+    return out
+
+
+# ----------------------------------------------------------------------------- calibration
+def _clean(x):
+    """JSON-safe copy: numpy -> Python, NaN/inf -> None."""
+    if isinstance(x, dict):
+        return {str(k): _clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_clean(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _clean(x.tolist())
+    if isinstance(x, (np.bool_, bool)):
+        return bool(x)
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        return float(x) if math.isfinite(x) else None
+    return x
+
+
 @dataclass
 class Calibration:
+    """Result of ``calibrate``: the paper's law (top-level numbers), every model with its covariance,
+    the slip diagnostics, per-case and per-group (ensemble) rows."""
+
     mu0: float
     beta: float
     nu: float
@@ -327,73 +647,325 @@ class Calibration:
     linear_range_I: tuple
     cases: list
     settings: dict
+    models: dict = field(default_factory=dict)
+    slip: dict = field(default_factory=dict)
+    groups: list = field(default_factory=list)
+    holdout: list = field(default_factory=list)
 
     def to_json(self) -> dict:
-        out = asdict(self)
-        out["angles_deg"] = sorted({c["theta"] for c in self.cases})
-        out["thicknesses_d"] = sorted({c["h_d"] for c in self.cases})
-        out["thicknesses_m"] = sorted({round(c["h"], 6) for c in self.cases})
-        out["linear_range_I"] = list(self.linear_range_I)
-        return out
+        fit_cases = [c for c in self.cases if c.get("in_fit", True)]
+        out = {
+            "schema": "longrunout.rheology/2",
+            "default_model": PAPER,
+            "mu0": self.mu0, "beta": self.beta, "nu": self.nu,
+            "mu0_err": self.mu0_err, "beta_err": self.beta_err, "nu_err": self.nu_err,
+            "slip_length_d": 0.0,
+            "models": {name: m.to_json() for name, m in self.models.items()},
+            "flowing_thickness": {"definition": "h_flow = h_settled nu_settled / nu_flow (mass per unit width "
+                                                "/ (rho_p nu_flow)); the theory gets (h_flow, nu_flow)",
+                                  "nu_flow": self.nu},
+            "slip": self.slip,
+            "linear": self.linear, "saturating": self.saturating, "linear_range_I": list(self.linear_range_I),
+            "angles_deg": sorted({c["theta"] for c in fit_cases}),
+            "thicknesses_d": sorted({c["h_d"] for c in fit_cases}),
+            "thicknesses_m": sorted({round(c["h"], 6) for c in fit_cases}),
+            "n_seeds": sorted({int(g["n_seeds"]) for g in self.groups if g.get("in_fit")}),
+            "holdout": list(self.holdout),
+            "groups": self.groups, "cases": self.cases, "settings": self.settings,
+        }
+        return _clean(out)
 
-    def rheology(self):
-        from theory import Rheology
+    def model(self, name=PAPER) -> Model:
+        return self.models[name]
 
-        return Rheology(mu0=self.mu0, beta=self.beta, nu=self.nu)
+    def rheology(self, model=PAPER):
+        return self.models[model].rheology()
 
 
-def calibrate(cases: list[SteadyCase], tol_linear=0.01) -> Calibration:
-    """Fit Eq. 5 (per-case bulk means), nu (bulk mean) and the saturating law (all bulk bins)."""
-    if len(cases) < 2:
-        raise ValueError(f"need steady cases at >= 2 angles, got {len(cases)}")
-    mu = np.array([math.tan(math.radians(c.theta)) for c in cases])
-    I = np.array([c.I_mean for c in cases])
-    sI = np.array([c.I_err for c in cases])
+def _cov_finite(C, note_list, what):
+    C = np.asarray(C, float)
+    if not np.all(np.isfinite(C)):
+        note_list.append(f"{what}: no error estimate (too few points for the scatter); covariance set to 0")
+        return np.where(np.isfinite(C), C, 0.0)
+    return C
+
+
+def _group_stats(g: list[SteadyCase], key, err_key=None) -> tuple[float, float, float]:
+    """(mean over seeds, sem over seeds, sigma for a fit) of attribute/slip key over a group."""
+    def val(c, k):
+        return getattr(c, k) if hasattr(c, k) else c.slip.get(k, float("nan"))
+    s = ensemble.mean_sem([val(c, key) for c in g])
+    errs = [val(c, err_key) for c in g] if err_key else []
+    sig = _group_sigma(s["sem"], errs, s["n"]) if err_key else s["sem"]
+    return s["mean"], s["sem"], sig
+
+
+GROUP_KEYS = (("I_mean", "I_err"), ("nu_mean", "nu_err"), ("v_com_final", "v_com_time_sem"),
+              ("u_first", "u_first_err"), ("u_app", "u_app_err"), ("gd_base_local", "gd_base_local_err"),
+              ("gd_base_bulk", None), ("ell_local_d", None), ("u_app_over_vcom", None),
+              ("u_first_over_vcom", None), ("h_flow_d", None), ("mass_h", None))
+
+
+def group_rows(cases: list[SteadyCase], in_fit) -> list[dict]:
+    """One row per ensemble group (seeds pooled): mean, sem (NaN for one seed), fit sigma, resolved = 2 sem."""
+    flag = {id(c): bool(f) for c, f in zip(cases, in_fit)}
+    rows = []
+    for g in ensemble.group(cases, attrs_of=lambda c: c.attrs):
+        c0 = g[0]
+        r = {"scene": c0.scene, "group": c0.group, "h_d": c0.h_d, "theta": c0.theta,
+             "in_fit": flag[id(c0)], "n_seeds": len(g), "seeds": " ".join(str(c.seed) for c in g)}
+        for key, err in GROUP_KEYS:
+            m, s, sig = _group_stats(g, key, err)
+            r[f"{key}_mean"], r[f"{key}_sem"], r[f"{key}_sigma"] = m, s, sig
+            r[f"{key}_resolved"] = 2 * s if math.isfinite(s) else float("nan")
+        rows.append(r)
+    return rows
+
+
+def calibrate(cases: list[SteadyCase], tol_linear=0.01, in_fit=None, slip_velocity=SLIP_VELOCITY) -> Calibration:
+    """Fit Eq. 5 (group means over seeds), nu_flow, the slip law and the saturating law.
+
+    ``in_fit``: one flag per case (default all True); cases with False are measured and
+    reported (``groups``, the calibration check) but not fitted: the hold-out.
+    ``slip_velocity``: "apparent" (default) or "first_layer", which measured slip velocity the
+    model ``slip`` is fitted to (module docstring); the other is fitted too, as ``slip_first_layer``
+    (or, for "first_layer", as ``slip_apparent``).
+    """
+    if slip_velocity not in ("apparent", "first_layer"):
+        raise ValueError(f"slip_velocity must be 'apparent' or 'first_layer', got {slip_velocity!r}")
+    in_fit = [True] * len(cases) if in_fit is None else [bool(f) for f in in_fit]
+    if len(in_fit) != len(cases):
+        raise ValueError(f"in_fit has {len(in_fit)} flags for {len(cases)} cases")
+    fit_cases = [c for c, f in zip(cases, in_fit) if f]
+    fit_groups = ensemble.group(fit_cases, attrs_of=lambda c: c.attrs)
+    thetas = sorted({g[0].theta for g in fit_groups})
+    if len(thetas) < 2:
+        raise ValueError(f"need steady cases at >= 2 angles, got {len(fit_cases)} case(s) at {thetas}")
+    notes: list[str] = []
+    mu = np.array([math.tan(math.radians(g[0].theta)) for g in fit_groups])
+    I_pts = [_group_stats(g, "I_mean", "I_err") for g in fit_groups]
+    I = np.array([p[0] for p in I_pts])
+    sI = np.array([p[2] for p in I_pts])
     if not np.all(np.isfinite(sI) & (sI > 0)):
         sI = None
+        notes.append("Eq. 5 fit unweighted: a group has no error estimate (one seed, averaged profile)")
     lin = fit_linear(I, mu, sI)
-    # nu: mean of the per-case bulk means; error = scatter between cases or time error, larger
-    nus = np.array([c.nu_mean for c in cases])
-    nerr = np.array([c.nu_err for c in cases])
+    nu_pts = [_group_stats(g, "nu_mean", "nu_err") for g in fit_groups]
+    nus = np.array([p[0] for p in nu_pts])
+    nerr = np.array([p[2] for p in nu_pts])
     nu = float(np.mean(nus))
     nu_err = float(max(np.std(nus, ddof=1) / math.sqrt(nus.size) if nus.size > 1 else 0.0,
                        math.sqrt(np.nansum(nerr**2)) / nus.size))
-    Ib = np.concatenate([c.I[c.bulk] for c in cases])
-    mub = np.concatenate([c.mu[c.bulk] for c in cases])
+    # flowing thickness and the slip measurements of every case (fit and hold-out)
+    for c in cases:
+        c.slip = measure_slip(c, flowing_thickness(c.attrs, nu))
+    cov3 = np.zeros((3, 3))
+    cov3[:2, :2] = _cov_finite(lin["cov"], notes, "Eq. 5 fit")
+    cov3[2, 2] = nu_err**2
+    p3 = (lin["mu0"], lin["beta"], nu)
+    g_ = float(cases[0].attrs.get("g", 9.81))
+    th_g = np.array([g[0].theta for g in fit_groups])
+    hd_g = np.array([g[0].h_d for g in fit_groups])
+    mh_g = np.array([_group_stats(g, "mass_h")[0] for g in fit_groups])
+    fits = {}
+    for kind, key, err in (("apparent", "u_app", "u_app_err"), ("first_layer", "u_first", "u_first_err")):
+        st = [_group_stats(g, key, err) for g in fit_groups]
+        u = np.array([s[0] for s in st])
+        su = np.array([s[2] for s in st])
+        f = fit_slip_length(u, su, th_g, mh_g, g_, p3, cov3)
+        f["constant_test"] = constant_slip_test(f, th_g, hd_g)
+        f["u"], f["u_sigma"] = u, su
+        fits[kind] = f
+    d = float(cases[0].d)
+    models = {PAPER: Model(PAPER, {"mu0": p3[0], "beta": p3[1], "nu": p3[2]}, cov3)}
+    other = "first_layer" if slip_velocity == "apparent" else "apparent"
+    other_name = SLIP_FIRST if other == "first_layer" else "slip_apparent"
+    for name, kind in ((SLIP, slip_velocity), (other_name, other)):
+        f = fits[kind]
+        s = f["s"]
+        if not s >= 0:
+            notes.append(f"{name}: fitted slip length {s:.3g} d < 0 (DEM slower than the no-slip theory); clipped to 0")
+            s = 0.0
+        C4 = _cov_finite(f["cov4"], notes, f"{name} slip fit")
+        models[name] = Model(name, {"mu0": p3[0], "beta": p3[1], "nu": p3[2], "slip_length_d": s}, C4)
+    groups = group_rows(cases, in_fit)
+    # slip share per group and its scaling with h and theta
+    share = []
+    s_app = models[SLIP].params["slip_length_d"]
+    for r in groups:
+        hf = r["h_flow_d_mean"]
+        lam = s_app / hf if hf else float("nan")
+        share.append({"group": r["group"], "scene": r["scene"], "h_d": r["h_d"], "theta": r["theta"],
+                      "in_fit": r["in_fit"], "u_app_over_vcom": r["u_app_over_vcom_mean"],
+                      "u_app_over_vcom_sem": r["u_app_over_vcom_sem"],
+                      "u_first_over_vcom": r["u_first_over_vcom_mean"],
+                      "u_first_over_vcom_sem": r["u_first_over_vcom_sem"],
+                      "constant_ell_prediction": 5 * lam / (2 + 5 * lam)})
+    fit_share = [s for s in share if s["in_fit"]]
+    scaling = {"per_group": share}
+    hs = np.array([s["h_d"] for s in fit_share])
+    for key in ("u_app_over_vcom", "u_first_over_vcom"):
+        r_ = np.array([s[key] for s in fit_share])
+        slope_t, slope_t_err = _weighted_slope([s["theta"] for s in fit_share], r_, np.full(r_.size, np.nan))
+        if np.unique(hs).size >= 2 and np.all(r_ > 0):
+            a, b = np.polyfit(np.log(hs), np.log(r_), 1)
+            expo = float(a)
+        else:
+            expo = float("nan")
+        scaling[key] = {"slope_per_deg": slope_t, "slope_per_deg_err": slope_t_err, "power_of_h": expo,
+                        "note": "one thickness: h-scaling not measured" if np.unique(hs).size < 2 else ""}
+    slip = {
+        "slip_velocity": slip_velocity,
+        "definition": "ell = s d; theory u_slip = ell * gamma_th = s B(theta) sqrt(g h_flow); s fitted to the "
+                      "measured slip velocity of every steady group (module docstring of calibration.py)",
+        "fits": {k: {kk: vv for kk, vv in f.items() if kk not in ("cov4", "x")} for k, f in fits.items()},
+        "scaling": scaling,
+        "verdict": fits[slip_velocity]["constant_test"]["verdict"],
+    }
+    Ib = np.concatenate([c.I[c.bulk] for c in fit_cases])
+    mub = np.concatenate([c.mu[c.bulk] for c in fit_cases])
     sat = fit_saturating(Ib, mub)
     rng = linear_range(lin, sat, tol=tol_linear)
-    a = cases[0].attrs
-    opts = cases[0].options or {"n_top_d": N_TOP_D, "n_base_d": N_BASE_D, "window_bins": WINDOW_BINS,
-                                "steady_tol": STEADY_TOL, "min_snapshots": MIN_SNAPSHOTS}
-    settings = {**opts, "linear_tol_mu": tol_linear,
+    a = fit_cases[0].attrs
+    opts = fit_cases[0].options or {"n_top_d": N_TOP_D, "n_base_d": N_BASE_D, "window_bins": WINDOW_BINS,
+                                    "steady_tol": STEADY_TOL, "min_snapshots": MIN_SNAPSHOTS}
+    settings = {**opts, "linear_tol_mu": tol_linear, "slip_velocity": slip_velocity,
                 "I_range_data": [float(np.nanmin(Ib)), float(np.nanmax(Ib))],
-                "scene": str(a.get("scene", "")), "fidelity": str(a.get("fidelity", "")),
-                "E": float(a["E"]) if "E" in a else None, "dt_factor": float(a["dt_factor"]) if "dt_factor" in a else None,
-                "d": float(a.get("d", float("nan"))), "rho_p": float(a.get("rho_p", float("nan"))),
-                "lammps_version": str(a.get("lammps_version", ""))}
+                "scene": ",".join(dict.fromkeys(c.scene for c in fit_cases)),
+                "fidelity": str(a.get("fidelity", "")),
+                "E": float(a["E"]) if "E" in a else None,
+                "dt_factor": float(a["dt_factor"]) if "dt_factor" in a else None,
+                "d": d, "rho_p": float(a.get("rho_p", float("nan"))),
+                "lammps_version": str(a.get("lammps_version", "")),
+                "profiles_average": sorted({c.averaging for c in cases}),
+                "group_sigma": "max(sem over seeds, sqrt(sum sigma_t^2)/n)", "notes": notes}
+    rows = []
+    for c, f in zip(cases, in_fit):
+        r = c.summary()
+        r["in_fit"] = bool(f)
+        rows.append(r)
+    holdout = [c.case if not c.scene else f"{c.scene}/{c.case}" for c, f in zip(cases, in_fit) if not f]
     return Calibration(mu0=lin["mu0"], beta=lin["beta"], nu=nu, mu0_err=lin["mu0_err"], beta_err=lin["beta_err"],
-                       nu_err=nu_err, linear=lin, saturating=sat, linear_range_I=rng,
-                       cases=[c.summary() for c in cases], settings=settings)
+                       nu_err=nu_err, linear=lin, saturating=sat, linear_range_I=rng, cases=rows, settings=settings,
+                       models=models, slip=_clean(slip), groups=groups, holdout=holdout)
 
 
-def calibrate_files(pairs, **kw) -> tuple[Calibration, list[SteadyCase]]:
-    """Calibrate from a list of (com.h5, profiles.h5) paths."""
+# ----------------------------------------------------------------------------- calibration check
+CHECK_NOTES = [
+    "Calibration check: steady v_COM of every steady flow, DEM against the calibrated models.",
+    "DEM: v_com_dem_mean ± v_com_dem_sem = mean ± standard error over seeds of each seed's mean v_COM over its "
+    "steady window (sem = NaN with one seed: not resolved); v_com_dem_time_sem = block standard error within "
+    "the window (5 blocks), combined over seeds; resolved = 2 sem over seeds.",
+    "Models: theory.steady_com_velocity(h_flow, d, theta) with h_flow = h nu_settled / nu_flow; *_sd = "
+    "1-sigma band from the full parameter covariance (linearised); err_* = v_model / v_DEM - 1 (signed).",
+    "paper = mu(I), no slip (the default model); slip = mu(I) + Navier slip fitted to the apparent slip; "
+    "slip_first_layer = slip fitted to the first grain layer's velocity.",
+    "Slip share: u_first_over_vcom = velocity of the lowest flowing bin / v_COM, u_app_over_vcom = bulk profile "
+    "extrapolated to the base / v_COM, u_slip_over_vcom_constant_ell = 5 lambda / (2 + 5 lambda), lambda = "
+    "ell / h_flow, what one constant slip length predicts.",
+]
+
+
+def calibration_check(cal: Calibration, cases: list[SteadyCase], in_fit=None, aim=AIM_REL) -> tuple[list, dict]:
+    """Per steady group (seeds pooled): DEM v_COM against every model (rows) and the aims (summary dict).
+
+    The aims: the model with slip reproduces the steady v_COM of every flow in the fit within
+    ``aim`` (relative), and of every held-out flow within ``aim``.
+    """
+    import theory
+
+    in_fit = [True] * len(cases) if in_fit is None else list(in_fit)
+    rows = []
+    for gr, g in zip(group_rows(cases, in_fit), ensemble.group(cases, attrs_of=lambda c: c.attrs)):
+        c0 = g[0]
+        mh = float(np.mean([c.mass_h for c in g]))
+        gg = float(c0.attrs.get("g", 9.81))
+        v = ensemble.mean_sem([c.v_com_final for c in g])
+        ts = [c.v_com_time_sem for c in g]
+        tsem = float(math.sqrt(np.sum(np.square(ts))) / len(ts)) if np.all(np.isfinite(ts)) else float("nan")
+        hf_d = mh / cal.nu / c0.d
+        lam = cal.models[SLIP].params["slip_length_d"] / hf_d if SLIP in cal.models else float("nan")
+        r = {"scene": gr["scene"], "group": gr["group"], "h_d": c0.h_d, "theta": c0.theta, "in_fit": gr["in_fit"],
+             "n_seeds": v["n"], "h_flow_d": hf_d, "v_com_dem_mean": v["mean"],
+             "v_com_dem_sem": v["sem"], "v_com_dem_time_sem": tsem,
+             "v_com_dem_resolved": 2 * v["sem"] if math.isfinite(v["sem"]) else float("nan"),
+             "u_first_over_vcom": gr["u_first_over_vcom_mean"], "u_app_over_vcom": gr["u_app_over_vcom_mean"],
+             "u_slip_over_vcom_constant_ell": 5 * lam / (2 + 5 * lam)}
+        notes = []
+        for name, m in cal.models.items():
+            def fn(rh, c0=c0, mh=mh, gg=gg):
+                return theory.steady_com_velocity(mh / rh.nu, c0.d, c0.theta, rh, gg)
+            try:
+                b = m.band(fn)
+                vm, sd = float(b.central), float(b.sd)
+            except ValueError as exc:
+                vm, sd = float("nan"), float("nan")
+                notes.append(f"{name}: {exc}")
+            r[f"v_model_{name}"] = vm
+            r[f"v_model_{name}_sd"] = sd
+            r[f"err_{name}"] = vm / v["mean"] - 1.0 if v["mean"] else float("nan")
+        e = r.get(f"err_{SLIP}", float("nan"))
+        r["within_aim_slip"] = bool(abs(e) <= aim) if math.isfinite(e) else False
+        if v["n"] < 2:
+            notes.append("one seed: sem not resolved")
+        r["note"] = "; ".join(notes)
+        rows.append(r)
+    fit_rows = [r for r in rows if r["in_fit"]]
+    held = [r for r in rows if not r["in_fit"]]
+
+    def worst(rs, key):
+        vals = [abs(r[key]) for r in rs if math.isfinite(r[key])]
+        return max(vals) if vals else float("nan")
+
+    summary = {"aim_rel": aim,
+               "fit_max_abs_err_slip": worst(fit_rows, f"err_{SLIP}"),
+               "fit_max_abs_err_paper": worst(fit_rows, f"err_{PAPER}"),
+               "holdout_max_abs_err_slip": worst(held, f"err_{SLIP}"),
+               "holdout_max_abs_err_paper": worst(held, f"err_{PAPER}"),
+               "fit_aim_met": bool(fit_rows) and all(r["within_aim_slip"] for r in fit_rows),
+               "holdout_aim_met": (all(r["within_aim_slip"] for r in held) if held else None),
+               "n_fit_groups": len(fit_rows), "n_holdout_groups": len(held)}
+    return rows, summary
+
+
+def check_summary_lines(summary: dict) -> list[str]:
+    a = 100 * summary["aim_rel"]
+    lines = [f"Aim 1 (flows in the fit, model with slip within {a:g} %): "
+             + ("met" if summary["fit_aim_met"] else "missed")
+             + f"; largest |error| {100 * summary['fit_max_abs_err_slip']:.1f} % with slip, "
+               f"{100 * summary['fit_max_abs_err_paper']:.1f} % without."]
+    if summary["holdout_aim_met"] is None:
+        lines.append(f"Aim 2 (a flow the calibration has not seen, within {a:g} %): not tested, no held-out flow "
+                     "(add a scene named `steady_holdout`).")
+    else:
+        lines.append(f"Aim 2 (held-out flows, model with slip within {a:g} %): "
+                     + ("met" if summary["holdout_aim_met"] else "missed")
+                     + f"; largest |error| {100 * summary['holdout_max_abs_err_slip']:.1f} % with slip, "
+                       f"{100 * summary['holdout_max_abs_err_paper']:.1f} % without.")
+    return lines
+
+
+# ----------------------------------------------------------------------------- files
+def measure_files(pairs, **kw) -> list[SteadyCase]:
+    """measure_case for a list of (com.h5, profiles.h5) paths."""
     from analysis.post.h5io import read
 
     cases = []
     for com_path, prof_path in pairs:
-        com, _ = read(com_path)
+        com, com_attrs = read(com_path)
         prof, attrs = read(prof_path)
-        cases.append(measure_case(com, prof, attrs, **kw))
-    return calibrate(cases), cases
+        cases.append(measure_case(com, prof, attrs, com_attrs=com_attrs, **kw))
+    return cases
 
 
-def load_rheology(path):
-    """theory.Rheology from a ``rheology.json`` written by the calibrate rule."""
-    import json
+def calibrate_files(pairs, in_fit=None, slip_velocity=SLIP_VELOCITY, **kw) -> tuple[Calibration, list[SteadyCase]]:
+    """Calibrate from a list of (com.h5, profiles.h5) paths (``in_fit``: hold-out flags, default all fitted)."""
+    cases = measure_files(pairs, **kw)
+    return calibrate(cases, in_fit=in_fit, slip_velocity=slip_velocity), cases
 
-    from theory import Rheology
 
-    with open(path) as fh:
-        r = json.load(fh)
-    return Rheology(mu0=float(r["mu0"]), beta=float(r["beta"]), nu=float(r["nu"]))
+def load_rheology(path, model=PAPER):
+    """theory.Rheology of one model (default: the paper's law, no slip) from a ``rheology.json``."""
+    from analysis.science.models import load_model
+
+    return load_model(path, model).rheology()

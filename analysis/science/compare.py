@@ -1,23 +1,47 @@
-"""DEM against theory: COM velocity (Eq. 11 and full series), flat-plane distance (Eqs. 18, 19,
-numerical solver) and the maximum COM velocity (Eq. 25).
+"""DEM against theory: COM velocity (Eq. 11, the full series, the slip model), flat-plane distance
+(Eqs. 18, 19, numerical solver) and the COM velocity at the foot of the slope (Eq. 25).
 
 Every function takes arrays loaded from ``com.h5`` / ``profiles.h5`` (``analysis.post.h5io.read``),
-their attributes and a ``theory.Rheology``.  Theory is evaluated with the measured settled
-thickness ``attrs["h"]`` [m], grain size ``attrs["d"]`` [m], ``attrs["theta"]`` [deg] and
-``attrs["g"]``.  Relative errors are L2 ratios over a time window,
-err = ||v_DEM - v_th|| / ||v_th||, so a DEM curve equal to 1.05 x theory gives 0.05; ``bias``
-is the signed ratio of the time-means minus 1.
+their attributes and a model (``analysis.science.models.Model``, or a bare ``theory.Rheology``).
+Theory is evaluated on the flowing thickness h_flow = h nu_settled / nu of the model
+(``models.flowing_thickness``: the mass of the DEM layer at the model's solid fraction), the grain
+size ``attrs["d"]`` [m], ``attrs["theta"]`` [deg] and ``attrs["g"]``.
+
+Error of v_COM over a time window W (Figure 3's table):
+
+    err_W = sum_{t_i in W} |v_DEM(t_i) - v_th(t_i)| / sum_{t_i in W} |v_th(t_i)|,
+
+the relative mean absolute error (mean absolute difference over the mean theory speed, samples
+equally spaced in time), so a DEM curve equal to 1.05 x theory gives 0.05.  The windows are
+[0, T], [T, 3T] and [3T, t_end], with T = T_1 the acceleration time (Eq. 11) of the model the
+column compares with (the paper's law for ``eq11`` and ``series``, the slip law for ``slip``: T
+depends on the rheology).  Columns are named ``err_<model>_<window>``, e.g. ``err_eq11_0_T``,
+``err_series_T_3T``, ``err_slip_3T_end``.  A window the run does not reach (t_end < its start, or
+fewer than 2 samples) is NaN with a note saying so, never 0; a window cut short by the end of the
+run is computed over what there is and the note says so.  ``bias_<model>_3T_end`` is the signed
+ratio of the time means over [3T, end] minus 1.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
+from scipy import optimize
 
 import theory
 from analysis.post.h5io import STAGE_FLAT, STAGE_SLOPE
+from analysis.science import ensemble
+from analysis.science.models import Model, flowing_thickness
+from analysis.science.tables import write_table  # noqa: F401  (re-exported: compare.write_table)
 
 FULL_MODES = 50
+WINDOWS = (("0_T", 0.0, 1.0), ("T_3T", 1.0, 3.0), ("3T_end", 3.0, math.inf))
+WINDOW_LABELS = {"0_T": "[0, T]", "T_3T": "[T, 3T]", "3T_end": "[3T, end]"}
+ERROR_MODELS = ("eq11", "series", "slip")
+ERROR_DEFINITION = ("err_<model>_<window> = sum |v_DEM - v_th| / sum |v_th| over the samples of the window "
+                    "(relative mean absolute error of v_COM); windows [0, T], [T, 3T], [3T, end] with T = T_1 of "
+                    "the model compared (paper's law for eq11 and series, slip law for slip); NaN = window not "
+                    "reached by the run")
 
 
 def _f(attrs, key, default=None):
@@ -25,6 +49,10 @@ def _f(attrs, key, default=None):
     if v is None or (isinstance(v, str) and v == "none"):
         return None
     return float(v)
+
+
+def _rh(model):
+    return model.rheology() if isinstance(model, Model) else model
 
 
 def relative_error(v_dem, v_th) -> float:
@@ -35,16 +63,32 @@ def relative_error(v_dem, v_th) -> float:
     return float(np.sqrt(np.sum((a - b) ** 2)) / nb) if nb > 0 else float("nan")
 
 
+def rel_mae(v_dem, v_th) -> float:
+    """sum |v_dem - v_th| / sum |v_th| (NaN if empty or if the theory is identically zero)."""
+    a = np.asarray(v_dem, float)
+    b = np.asarray(v_th, float)
+    nb = float(np.sum(np.abs(b)))
+    return float(np.sum(np.abs(a - b)) / nb) if a.size and nb > 0 else float("nan")
+
+
 def bias(v_dem, v_th) -> float:
     """mean(v_dem) / mean(v_th) - 1 (signed)."""
+    if np.size(v_th) == 0:
+        return float("nan")
     mb = float(np.mean(v_th))
     return float(np.mean(v_dem) / mb - 1.0) if mb != 0 else float("nan")
 
 
-def theory_com_velocity(t, attrs, rh: theory.Rheology, n_modes=1) -> np.ndarray:
-    """Eq. 11 (n_modes = 1) or the full series' depth average for the case in ``attrs``."""
-    return np.asarray(theory.com_velocity(np.asarray(t, float), _f(attrs, "h"), _f(attrs, "d"),
-                                          _f(attrs, "theta"), rh, g=_f(attrs, "g", 9.81), n_modes=n_modes))
+def theory_thickness(attrs, rh) -> float:
+    """The thickness handed to the theory: h_flow at the model's nu (module docstring)."""
+    return flowing_thickness(attrs, _rh(rh).nu)
+
+
+def theory_com_velocity(t, attrs, rh, n_modes=1) -> np.ndarray:
+    """Eq. 11 (n_modes = 1) or the full series' depth average for the case in ``attrs`` (on h_flow)."""
+    r = _rh(rh)
+    return np.asarray(theory.com_velocity(np.asarray(t, float), theory_thickness(attrs, r), _f(attrs, "d"),
+                                          _f(attrs, "theta"), r, g=_f(attrs, "g", 9.81), n_modes=n_modes))
 
 
 def slope_part(com) -> np.ndarray:
@@ -53,82 +97,146 @@ def slope_part(com) -> np.ndarray:
     return s == STAGE_SLOPE
 
 
-def com_velocity_errors(com, attrs, rh: theory.Rheology, n_full=FULL_MODES) -> dict:
-    """v_COM(t) on the slope against Eq. 11 and against the full series (``n_full`` modes).
+def window_masks(t, T) -> dict:
+    """{window name: (mask, note)} for [0, T], [T, 3T], [3T, end] (module docstring)."""
+    t = np.asarray(t, float)
+    out = {}
+    t_end = float(t[-1]) if t.size else 0.0
+    for name, a, b in WINDOWS:
+        lo, hi = a * T, b * T
+        m = (t >= lo) & ((t < hi) if math.isfinite(hi) else np.ones(t.shape, bool))
+        note = ""
+        label = WINDOW_LABELS[name]
+        if not math.isfinite(T):
+            m[:] = False
+            note = f"window {label}: no T"
+        elif np.sum(m) < 2:
+            m[:] = False
+            note = f"window {label} empty: run ends at {t_end:.3g} s < {lo:.3g} s (NaN)"
+        elif math.isfinite(hi) and t_end < hi:
+            note = f"window {label} cut at t_end = {t_end:.3g} s < {hi:.3g} s"
+        out[name] = (m, note)
+    return out
 
-    Errors over the whole slope stage and over t >= T_run/2 (second half of the slope stage).
-    Returns the curves too (keys ``t``, ``v_dem``, ``v_eq11``, ``v_full``) and T = T_1 [s],
-    v_inf [m/s].  If theta <= atan(mu0) the theory predicts no flow: curves are zero and
-    errors NaN, with ``note`` saying so.
+
+def window_errors(t, v_dem, v_th, T, label) -> tuple[dict, list]:
+    """``err_<label>_<window>`` for the three windows and ``bias_<label>_3T_end``; notes for empty/cut windows."""
+    out, notes = {}, []
+    for name, (m, note) in window_masks(t, T).items():
+        out[f"err_{label}_{name}"] = rel_mae(np.asarray(v_dem)[m], np.asarray(v_th)[m]) if m.any() else float("nan")
+        if note:
+            notes.append(f"{label} {note}")
+        if name == "3T_end":
+            out[f"bias_{label}_3T_end"] = bias(np.asarray(v_dem)[m], np.asarray(v_th)[m]) if m.any() else float("nan")
+    return out, notes
+
+
+def fit_one_mode(t, v, v_inf0=None, T0=None) -> dict:
+    """Fit v(t) = v_inf (1 - exp(-t/T)) with free v_inf [m/s] and T [s] (least squares).
+
+    The shape of Eq. 11; with several seeds it gives one (v_inf, T) per seed for the ensemble
+    table.  Returns v_inf_fit, T_fit and their least-squares standard errors (NaN if the fit fails).
+    """
+    t = np.asarray(t, float)
+    v = np.asarray(v, float)
+    nan = float("nan")
+    if t.size < 3 or not np.any(v > 0):
+        return {"v_inf_fit": nan, "T_fit": nan, "v_inf_fit_err": nan, "T_fit_err": nan}
+    if v_inf0 is None or not math.isfinite(v_inf0) or v_inf0 <= 0:
+        v_inf0 = float(np.max(v))
+    if T0 is None or not math.isfinite(T0) or T0 <= 0:
+        i = int(np.argmax(v >= (1 - math.exp(-1)) * v_inf0))
+        T0 = float(max(t[i], t[1] - t[0]))
+    try:
+        p, cov = optimize.curve_fit(lambda tt, a, T: a * -np.expm1(-tt / T), t, v, p0=[v_inf0, T0],
+                                    bounds=([0.0, 1e-6], [np.inf, np.inf]), maxfev=20000)
+        e = np.sqrt(np.diag(cov))
+    except (RuntimeError, ValueError):
+        return {"v_inf_fit": nan, "T_fit": nan, "v_inf_fit_err": nan, "T_fit_err": nan}
+    return {"v_inf_fit": float(p[0]), "T_fit": float(p[1]), "v_inf_fit_err": float(e[0]), "T_fit_err": float(e[1])}
+
+
+def com_velocity_errors(com, attrs, rh, n_full=FULL_MODES, slip=None) -> dict:
+    """v_COM(t) on the slope against Eq. 11 and the full series (paper's law ``rh``) and the
+    full series of the slip law ``slip`` (optional), over the windows of the module docstring.
+
+    Returns the curves (``t``, ``v_dem``, ``v_eq11``, ``v_series`` (alias ``v_full``), ``v_slip``),
+    T and v_inf of each model (``T``, ``v_inf``, ``T_slip``, ``v_inf_slip``), the error columns,
+    the one-mode fit of the DEM curve (``v_inf_fit``, ``T_fit``) and a ``note``.  If
+    theta <= atan(mu0) the theory predicts no flow: curves are zero and errors NaN, with the
+    note saying so.
     """
     m = slope_part(com)
     t = np.asarray(com["time"], float)[m]
     t = t - t[0]
     v = np.asarray(com["v_com"], float)[m]
-    out = {"case": str(attrs.get("case", "")), "scene": str(attrs.get("scene", "")),
+    rp = _rh(rh)
+    out = {"case": str(attrs.get("case", "")), "group": ensemble.group_name(attrs.get("case", "")),
+           "scene": str(attrs.get("scene", "")), "seed": attrs.get("seed"),
            "h": _f(attrs, "h"), "h_d": _f(attrs, "h_d"), "theta": _f(attrs, "theta"),
-           "t": t, "v_dem": v, "t_end": float(t[-1]), "note": ""}
+           "h_flow": theory_thickness(attrs, rp), "t": t, "v_dem": v, "t_end": float(t[-1])}
+    notes = []
+    nan_cols = {f"err_{k}_{w}": float("nan") for k in ERROR_MODELS for w, _, _ in WINDOWS}
+    nan_cols.update({f"bias_{k}_3T_end": float("nan") for k in ERROR_MODELS})
+    out.update(nan_cols)
+    g, d, th = _f(attrs, "g", 9.81), _f(attrs, "d"), out["theta"]
+    z = np.zeros_like(t)
     try:
-        v1 = theory_com_velocity(t, attrs, rh, 1)
-        vf = theory_com_velocity(t, attrs, rh, n_full)
-        T = float(theory.acceleration_time(out["h"], _f(attrs, "d"), out["theta"], rh, _f(attrs, "g", 9.81)))
-        vinf = float(v1[-1] / -math.expm1(-t[-1] / T)) if t[-1] > 0 else float("nan")
+        v1 = theory_com_velocity(t, attrs, rp, 1)
+        vf = theory_com_velocity(t, attrs, rp, n_full)
+        T = float(theory.acceleration_time(out["h_flow"], d, th, rp, g))
+        vinf = float(theory.steady_com_velocity(out["h_flow"], d, th, rp, g))
     except ValueError as exc:
-        z = np.zeros_like(t)
-        out.update(v_eq11=z, v_full=z, T=float("nan"), v_inf=0.0, note=f"theory: {exc}")
-        for k in ("err_eq11_all", "err_eq11_late", "err_full_all", "err_full_late", "bias_eq11_late", "bias_full_late"):
-            out[k] = float("nan")
+        out.update(v_eq11=z, v_full=z, v_series=z, v_slip=z, T=float("nan"), v_inf=0.0, T_slip=float("nan"),
+                   v_inf_slip=float("nan"), h_flow_slip=float("nan"), t_end_over_T=float("nan"),
+                   note=f"theory: {exc}")
+        out.update(fit_one_mode(t, v))
         out.update(_dem_summary(t, v))
         return out
-    late = t >= 0.5 * t[-1]
-    out.update(
-        v_eq11=v1, v_full=vf, T=T, v_inf=vinf,
-        err_eq11_all=relative_error(v, v1), err_eq11_late=relative_error(v[late], v1[late]),
-        err_full_all=relative_error(v, vf), err_full_late=relative_error(v[late], vf[late]),
-        bias_eq11_late=bias(v[late], v1[late]), bias_full_late=bias(v[late], vf[late]),
-    )
+    out.update(v_eq11=v1, v_full=vf, v_series=vf, T=T, v_inf=vinf, t_end_over_T=float(t[-1] / T))
+    for label, curve in (("eq11", v1), ("series", vf)):
+        e, n = window_errors(t, v, curve, T, label)
+        out.update(e)
+        notes += n
+    out.update(v_slip=np.full_like(t, np.nan), T_slip=float("nan"), v_inf_slip=float("nan"), h_flow_slip=float("nan"))
+    if slip is not None:
+        rs = _rh(slip)
+        try:
+            hs = theory_thickness(attrs, rs)
+            vs = np.asarray(theory.com_velocity(t, hs, d, th, rs, g=g, n_modes=n_full))
+            Ts = float(theory.acceleration_time(hs, d, th, rs, g))
+            out.update(v_slip=vs, T_slip=Ts, v_inf_slip=float(theory.steady_com_velocity(hs, d, th, rs, g)),
+                       h_flow_slip=hs)
+            e, n = window_errors(t, v, vs, Ts, "slip")
+            out.update(e)
+            notes += n
+        except ValueError as exc:
+            notes.append(f"slip theory: {exc}")
+    else:
+        notes.append("no slip model given")
+    out.update(fit_one_mode(t, v, vinf, T))
     out.update(_dem_summary(t, v))
     if abs(out["v_dem_late_mean"]) < 0.01 * max(vinf, 1e-12):
-        out["note"] = "DEM layer does not flow (below its h_stop at this angle); theory does"
+        notes.insert(0, "DEM layer does not flow (below its h_stop at this angle); theory does")
+    out["note"] = "; ".join(dict.fromkeys(notes))
     return out
 
 
 def _dem_summary(t, v) -> dict:
     late = t >= 0.5 * t[-1]
-    return {"v_dem_late_mean": float(np.mean(v[late]))}
+    return {"v_dem_late_mean": float(np.mean(v[late])), "v_dem_end": float(np.mean(v[-max(1, v.size // 20):]))}
+
+
+ERROR_COLUMNS = (("scene", "group", "case", "seed", "h_d", "h", "h_flow", "theta", "t_end", "T", "T_slip",
+                  "t_end_over_T", "v_inf", "v_inf_slip", "v_inf_fit", "v_inf_fit_err", "T_fit", "T_fit_err",
+                  "v_dem_end")
+                 + tuple(f"err_{k}_{w}" for k in ERROR_MODELS for w, _, _ in WINDOWS)
+                 + tuple(f"bias_{k}_3T_end" for k in ERROR_MODELS) + ("note",))
 
 
 def error_table(rows: list[dict]) -> list[dict]:
-    """The scalar columns of ``com_velocity_errors`` results (for CSV/Markdown)."""
-    keys = ("scene", "case", "h_d", "h", "theta", "T", "v_inf", "v_dem_late_mean", "t_end", "err_eq11_all",
-            "err_eq11_late", "err_full_all", "err_full_late", "bias_eq11_late", "bias_full_late", "note")
-    return [{k: r.get(k) for k in keys} for r in rows]
-
-
-def write_table(rows: list[dict], csv_path=None, md_path=None, floatfmt="{:.4g}") -> None:
-    """Write dict rows as CSV and/or a GitHub Markdown table."""
-    import csv
-
-    if not rows:
-        rows = [{"note": "no cases"}]
-    keys = list(rows[0])
-
-    def fmt(x):
-        if isinstance(x, float):
-            return "nan" if not math.isfinite(x) else floatfmt.format(x)
-        return "" if x is None else str(x)
-
-    if csv_path is not None:
-        with open(csv_path, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=keys)
-            w.writeheader()
-            for r in rows:
-                w.writerow({k: fmt(r.get(k)) for k in keys})
-    if md_path is not None:
-        lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
-        lines += ["| " + " | ".join(fmt(r.get(k)) for k in keys) + " |" for r in rows]
-        with open(md_path, "w") as fh:
-            fh.write("\n".join(lines) + "\n")
+    """The scalar columns of ``com_velocity_errors`` results (for CSV/Markdown), one row per case (seed)."""
+    return [{k: r.get(k) for k in ERROR_COLUMNS} for r in rows]
 
 
 # ----------------------------------------------------------------------------- flat plane
@@ -141,21 +249,44 @@ def stage_switch(com) -> int:
     return max(int(flat[0]) - 1, 0)
 
 
-def measured_runout(com) -> dict:
+SWITCH_KEYS = ("switch_time", "switch_x_com", "switch_v_com", "switch_ke")
+STOP_KEYS = ("stop_time", "stop_x_com", "stop_v_com", "stop_ke")
+
+
+def measured_runout(com, attrs=None) -> dict:
     """DEM facts at the foot of the slope and on the flat plane.
 
-    L_flat = x_com(end) - x_com(switch) [m]; eps = ke at the switch [J/kg] (includes velocity
-    fluctuations); v_exit = v_COM at the switch; t_switch [s]; v_end = v_COM at the end
-    (stopped if << v_exit).
+    With the exact switch/stop states in the file attributes (``switch_time``, ``switch_x_com``,
+    ``switch_v_com``, ``switch_ke``; ``stop_*``), those are used (``switch_source`` /
+    ``stop_source`` = "attributes"); otherwise the last slope sample of the series is the switch
+    and the last sample the stop ("series", the sampled approximation).
+    L_flat = x_com(stop) - x_com(switch) [m]; eps = ke at the switch [J/kg] (includes velocity
+    fluctuations); v_exit = v_COM at the switch (the foot); v_peak (alias v_exit_max) = peak v_COM
+    on the slope;
+    t_switch [s]; v_end = v_COM at the stop.
     """
+    attrs = attrs or {}
     i = stage_switch(com)
     x = np.asarray(com["x_com"], float)
     v = np.asarray(com["v_com"], float)
     ke = np.asarray(com["ke"], float)
     t = np.asarray(com["time"], float)
-    return {"L_flat": float(x[-1] - x[i]), "eps": float(ke[i]), "v_exit": float(v[i]),
-            "v_exit_max": float(np.max(v[: i + 1])), "t_switch": float(t[i]), "x_switch": float(x[i]),
-            "v_end": float(v[-1]), "t_flat": float(t[-1] - t[i]), "eps_com": float(0.5 * v[i] ** 2)}
+    sw = {k: _f(attrs, k) for k in SWITCH_KEYS}
+    st = {k: _f(attrs, k) for k in STOP_KEYS}
+    if all(val is not None for val in sw.values()):
+        ts, xs, vs, es, s_src = sw["switch_time"], sw["switch_x_com"], sw["switch_v_com"], sw["switch_ke"], "attributes"
+    else:
+        ts, xs, vs, es, s_src = float(t[i]), float(x[i]), float(v[i]), float(ke[i]), "series"
+    if st["stop_x_com"] is not None and st["stop_time"] is not None:
+        te, xe, ve, e_src = st["stop_time"], st["stop_x_com"], st["stop_v_com"], "attributes"
+        ve = float(v[-1]) if ve is None else ve
+    else:
+        te, xe, ve, e_src = float(t[-1]), float(x[-1]), float(v[-1]), "series"
+    slope = t <= ts + 1e-12
+    vmax = float(max(np.max(v[slope]) if np.any(slope) else -np.inf, vs))
+    return {"L_flat": float(xe - xs), "eps": float(es), "v_exit": float(vs), "v_peak": vmax, "v_exit_max": vmax,
+            "t_switch": float(ts), "x_switch": float(xs), "v_end": float(ve), "t_flat": float(te - ts),
+            "eps_com": float(0.5 * vs**2), "switch_source": s_src, "stop_source": e_src}
 
 
 def solver_runout(H_com, h, d, theta, rh: theory.Rheology, g=9.81, n_nodes=200, n_t=400) -> dict:
@@ -180,53 +311,83 @@ def solver_runout(H_com, h, d, theta, rh: theory.Rheology, g=9.81, n_nodes=200, 
             "t_stop": float(flat.t_stop), "y": sol2.y, "v_s": vs}
 
 
-def runout_comparison(com, attrs, rh: theory.Rheology, solver=True) -> dict:
+def eq25(H_com, theta, mu0, g=9.81, approximation="one_mode") -> float:
+    """Eq. 25, v_COM^s = c sqrt((1 - mu0/tan th) g H_com), c = 1.25 (one mode, the paper) or sqrt 2 (plug).
+
+    theory.max_com_velocity(approximation=...) when the installed theory has it; otherwise the
+    same formula with c = 3 kappa_1/(2 sqrt 5) (one mode) or sqrt(2) (plug start of the full series).
+    """
+    try:
+        return float(theory.max_com_velocity(H_com, theta, mu0, g, approximation=approximation))
+    except TypeError:  # pragma: no cover - older theory without the keyword
+        c = 3.0 * float(theory.kappa(1)[0]) / (2.0 * math.sqrt(5.0)) if approximation == "one_mode" else math.sqrt(2.0)
+        th = math.radians(theta)
+        return c * math.sqrt((1.0 - mu0 / math.tan(th)) * g * H_com)
+
+
+def runout_comparison(com, attrs, rh, solver=True) -> dict:
     """L_flat from the DEM against Eq. 19 (measured and predicted eps), Eq. 18 and the solver;
-    v_COM at the foot against Eq. 25 and Eq. 11 at t_s (Eq. 12)."""
-    meas = measured_runout(com)
-    h, d, theta, g = _f(attrs, "h"), _f(attrs, "d"), _f(attrs, "theta"), _f(attrs, "g", 9.81)
+    v_COM at the foot (and its peak on the slope) against Eq. 25 with both prefactors (1.25 one
+    mode, sqrt 2 plug) and against Eq. 11 at t_s (Eq. 12).  Theory on h_flow of the model."""
+    rh = _rh(rh)
+    meas = measured_runout(com, attrs)
+    h_set, d, theta, g = _f(attrs, "h"), _f(attrs, "d"), _f(attrs, "theta"), _f(attrs, "g", 9.81)
+    h = theory_thickness(attrs, rh)
     H = _f(attrs, "H_com")
-    out = {"scene": str(attrs.get("scene", "")), "case": str(attrs.get("case", "")), "theta": theta,
-           "H_com": H, "h": h, "h_d": _f(attrs, "h_d"), **{f"dem_{k}": v for k, v in meas.items()}}
+    out = {"scene": str(attrs.get("scene", "")), "case": str(attrs.get("case", "")),
+           "group": ensemble.group_name(attrs.get("case", "")), "seed": attrs.get("seed"), "theta": theta,
+           "H_com": H, "h": h_set, "h_flow": h, "h_d": _f(attrs, "h_d"), **{f"dem_{k}": v for k, v in meas.items()}}
     out["eq19_measured_eps"] = float(theory.braking_distance(meas["eps"], rh.mu0, g))
     out["x_measured"] = meas["eps"] / (rh.mu0 * g)
-    keys = ("eps_pred", "eq19_pred_eps", "eq18", "x_pred", "t_s_eq12", "v_exit_eq11", "v_exit_eq25",
-            "solver_eps", "solver_L_flat", "solver_v_exit", "solver_t_s")
+    keys = ("eps_pred", "eq19_pred_eps", "eq18", "x_pred", "t_s_eq12", "v_exit_eq11", "v_exit_eq25_one_mode",
+            "v_exit_eq25_plug", "solver_eps", "solver_L_flat", "solver_v_exit", "solver_t_s")
     out.update({k: float("nan") for k in keys})
     out["note"] = ""
     if H is None:
         out["note"] = "no H_com: slope length unknown"
-        return out
-    try:
-        eps = float(theory.exit_kinetic_energy(H, h, d, theta, rh, g))
-        ts = float(theory.slope_exit_time(H, h, d, theta, rh, g))
-        out.update(
-            eps_pred=eps, x_pred=eps / (rh.mu0 * g),
-            eq19_pred_eps=float(theory.braking_distance(eps, rh.mu0, g)),
-            eq18=float(theory.flat_distance(H, h, d, theta, rh, g)),
-            t_s_eq12=ts, v_exit_eq11=float(theory.com_velocity(ts, h, d, theta, rh, g, n_modes=1)),
-            v_exit_eq25=float(theory.max_com_velocity(H, theta, rh.mu0, g)),
-        )
-        if solver:
-            s = solver_runout(H, h, d, theta, rh, g)
-            out.update(solver_eps=s["eps"], solver_L_flat=s["L_flat"], solver_v_exit=s["v_exit"],
-                       solver_t_s=s["t_s"])
-    except ValueError as exc:
-        out["note"] = f"theory: {exc}"
+    else:
+        try:
+            eps = float(theory.exit_kinetic_energy(H, h, d, theta, rh, g))
+            ts = float(theory.slope_exit_time(H, h, d, theta, rh, g))
+            out.update(
+                eps_pred=eps, x_pred=eps / (rh.mu0 * g),
+                eq19_pred_eps=float(theory.braking_distance(eps, rh.mu0, g)),
+                eq18=float(theory.flat_distance(H, h, d, theta, rh, g)),
+                t_s_eq12=ts, v_exit_eq11=float(theory.com_velocity(ts, h, d, theta, rh, g, n_modes=1)),
+                v_exit_eq25_one_mode=eq25(H, theta, rh.mu0, g, "one_mode"),
+                v_exit_eq25_plug=eq25(H, theta, rh.mu0, g, "plug"),
+            )
+            if solver:
+                s = solver_runout(H, h, d, theta, rh, g)
+                out.update(solver_eps=s["eps"], solver_L_flat=s["L_flat"], solver_v_exit=s["v_exit"],
+                           solver_t_s=s["t_s"])
+        except ValueError as exc:
+            out["note"] = f"theory: {exc}"
     L = meas["L_flat"]
+
+    def ratio(a, b):
+        return a / b if b and math.isfinite(b) else float("nan")
+
     for k in ("eq19_measured_eps", "eq19_pred_eps", "eq18", "solver_L_flat"):
-        out[f"ratio_dem_{k}"] = L / out[k] if out[k] and math.isfinite(out[k]) else float("nan")
-    out["ratio_vexit_eq25"] = meas["v_exit"] / out["v_exit_eq25"] if math.isfinite(out["v_exit_eq25"]) else float("nan")
-    out["ratio_vexit_eq11"] = meas["v_exit"] / out["v_exit_eq11"] if math.isfinite(out["v_exit_eq11"]) else float("nan")
+        out[f"ratio_dem_{k}"] = ratio(L, out[k])
+    for approx in ("one_mode", "plug"):
+        out[f"ratio_vexit_eq25_{approx}"] = ratio(meas["v_exit"], out[f"v_exit_eq25_{approx}"])
+        out[f"ratio_vpeak_eq25_{approx}"] = ratio(meas["v_peak"], out[f"v_exit_eq25_{approx}"])
+    out["ratio_vexit_eq11"] = ratio(meas["v_exit"], out["v_exit_eq11"])
+    # older names (one-mode Eq. 25)
+    out["v_exit_eq25"] = out["v_exit_eq25_one_mode"]
+    out["ratio_vexit_eq25"] = out["ratio_vexit_eq25_one_mode"]
     return out
 
 
 # ----------------------------------------------------------------------------- Figure 4
-def exit_profile(prof, attrs, t_switch) -> dict:
-    """DEM profile at the snapshot nearest the stage switch, mapped on theory depths [0, h].
+def exit_profile(prof, attrs, t_switch, h_theory=None) -> dict:
+    """DEM profile at the snapshot nearest the stage switch, mapped on theory depths [0, h_theory].
 
     The flowing layer dilates: its free surface y_top (half bulk solid fraction) lies above
-    the settled one.  Depth is rescaled as y' = h (y - y_top)/(h - y_top).
+    the settled one; the base stays at y = h (settled).  Depth is mapped linearly from
+    [y_top, h] onto [0, h_theory], y' = h_theory (y - y_top)/(h - y_top); h_theory defaults to
+    the settled h (pass the model's h_flow).
     """
     from analysis.science.calibration import free_surface
 
@@ -236,10 +397,11 @@ def exit_profile(prof, attrs, t_switch) -> dict:
     nu = np.asarray(prof["solid_fraction"], float)[i]
     v = np.asarray(prof["vx"], float)[i]
     h = _f(attrs, "h")
+    ht = h if h_theory is None else float(h_theory)
     ytop = free_surface(y, nu)
-    ys = h * (y - ytop) / (h - ytop)
-    inside = (ys >= 0) & (ys <= h)
-    return {"index": i, "time": float(t[i]), "y_top": ytop, "y": ys[inside], "v": v[inside]}
+    ys = ht * (y - ytop) / (h - ytop)
+    inside = (ys >= 0) & (ys <= ht)
+    return {"index": i, "time": float(t[i]), "y_top": ytop, "y": ys[inside], "v": v[inside], "h_theory": ht}
 
 
 def eq16_profiles(v_s, y, t_rel, h, d, rh: theory.Rheology, g=9.81) -> np.ndarray:
@@ -254,33 +416,41 @@ def eq16_profiles(v_s, y, t_rel, h, d, rh: theory.Rheology, g=9.81) -> np.ndarra
     return np.maximum(v, 0.0)
 
 
-def flat_profiles(com, prof, attrs, rh: theory.Rheology, times_rel, n_nodes=200) -> dict:
-    """DEM vx(y) on the flat plane at times t - t_switch, Eq. 16 and solve_flat from the DEM exit profile."""
-    meas = measured_runout(com)
-    ex = exit_profile(prof, attrs, meas["t_switch"])
+def flat_profiles(com, prof, attrs, rh, times_rel, n_nodes=200, solver=True) -> dict:
+    """DEM vx(y) on the flat plane at times t - t_switch, Eq. 16 and solve_flat from the DEM exit profile.
+
+    Theory depths span the model's h_flow (``exit_profile``).
+    """
+    rh = _rh(rh)
+    meas = measured_runout(com, attrs)
     h, d, g = _f(attrs, "h"), _f(attrs, "d"), _f(attrs, "g", 9.81)
+    hf = theory_thickness(attrs, rh)
+    ex = exit_profile(prof, attrs, meas["t_switch"], hf)
     t = np.asarray(prof["time"], float)
     t0 = ex["time"]
     idx = [int(np.argmin(np.abs(t - (t0 + tr)))) for tr in times_rel]
     t_rel = np.array([t[i] - t0 for i in idx])
-    y_th = np.linspace(0.0, h, 200)
+    y_th = np.linspace(0.0, hf, 200)
     # exit profile on the theory grid: v = 0 at the base (theory's no-slip), clipped >= 0
-    yy = np.concatenate([ex["y"], [h]])
+    yy = np.concatenate([ex["y"], [hf]])
     vv = np.concatenate([ex["v"], [0.0]])
     order = np.argsort(yy)
     v_s = np.maximum(np.interp(y_th, yy[order], vv[order]), 0.0)
-    v16 = eq16_profiles(v_s, y_th, t_rel, h, d, rh, g)
-    grid_y = theory.solver.make_grid(h, n_nodes).y
-    v0 = np.maximum(np.interp(grid_y, yy[order], vv[order]), 0.0)
-    v0[-1] = 0.0
-    fs = theory.solve_flat(v0, h, d, rh, g, n_nodes=n_nodes, t_eval=np.maximum(t_rel, 0.0))
+    v16 = eq16_profiles(v_s, y_th, t_rel, hf, d, rh, g)
+    out = {"t_rel": t_rel, "index": idx, "y_th": y_th, "v_s": v_s, "v_eq16": v16, "exit_time": t0,
+           "t_switch": meas["t_switch"], "h_flow": hf, "switch_source": meas["switch_source"]}
+    if solver:
+        grid_y = theory.solver.make_grid(hf, n_nodes).y
+        v0 = np.maximum(np.interp(grid_y, yy[order], vv[order]), 0.0)
+        v0[-1] = 0.0
+        fs = theory.solve_flat(v0, hf, d, rh, g, n_nodes=n_nodes, t_eval=np.maximum(t_rel, 0.0))
+        out.update(y_solver=fs.y, v_solver=fs.v.T, solver_t_stop=fs.t_stop)
     ytop = ex["y_top"]
-    y_dem = h * (np.asarray(prof["y"], float) - ytop) / (h - ytop)
+    y_dem = hf * (np.asarray(prof["y"], float) - ytop) / (h - ytop)
     # bins with little material (above the surface, partly filled top bin) are masked (NaN)
-    nu = np.asarray(prof["solid_fraction"], float)[idx]
-    ref = np.nanmedian(np.asarray(prof["solid_fraction"], float)[ex["index"]][
-        np.asarray(prof["solid_fraction"], float)[ex["index"]] > 0])
+    nu_all = np.asarray(prof["solid_fraction"], float)
+    nu = nu_all[idx]
+    ref = np.nanmedian(nu_all[ex["index"]][nu_all[ex["index"]] > 0])
     v_dem = np.where(nu >= 0.5 * ref, np.asarray(prof["vx"], float)[idx], np.nan)
-    return {"t_rel": t_rel, "index": idx, "y_dem": y_dem, "v_dem": v_dem,
-            "y_th": y_th, "v_eq16": v16, "y_solver": fs.y, "v_solver": fs.v.T, "exit_time": t0,
-            "t_switch": meas["t_switch"], "solver_t_stop": fs.t_stop}
+    out.update(y_dem=y_dem, v_dem=v_dem)
+    return out

@@ -1,24 +1,40 @@
-"""Figures 3-5 of Parez & Aharonov (2015) and the mu(I) calibration figure, DEM against theory.
+"""Figures 3-5 of Parez & Aharonov (2015) and the calibration figure, DEM against theory.
 
-Each function takes loaded data (``analysis.post.h5io.read``) and a ``theory.Rheology`` and
-returns a matplotlib Figure whose footer names the scene, fidelity and numerics that
-produced it (from the HDF5 attributes).  Nothing here reads the config.
+Each figure function takes loaded data (``analysis.post.h5io.read``) and a model
+(``analysis.science.models.Model``: parameters + covariance; a bare ``theory.Rheology`` is
+accepted and drawn without a band) and returns a matplotlib Figure whose footer names the
+scene, fidelity, seeds and numerics that produced it (from the HDF5 attributes).  Nothing here
+reads the config.
+
+Conventions in every figure:
+
+* DEM cases are pooled over seeds (``analysis.science.ensemble``): a curve is the ensemble mean
+  (line), mean +- sem (dark band) and the seed range min-max (light band); a point is the mean
+  with sem error bars (and a thin seed-range bar).  One seed: no sem band ("not resolved").
+* Theory curves carry the 1-sigma band of the calibrated parameters' covariance
+  (``analysis.science.bands.theory_band``, linearised).
+* The paper's law (no basal slip) is the default model; Figure 3 and the calibration figure also
+  draw the law with basal slip.
 """
 from __future__ import annotations
 
 import math
+import warnings
 
 import matplotlib.pyplot as plt
 import numpy as np
 
 import theory
-from analysis.science import compare
+from analysis.science import compare, ensemble
+from analysis.science.models import PAPER, SLIP, as_model, flowing_thickness
+from analysis.science.tables import write_table
 
 
 def provenance(attrs_list) -> str:
-    """One line naming scene(s), fidelity, E, dt_factor and the LAMMPS version of the inputs."""
+    """One line naming scene(s), fidelity, E, dt_factor, seeds and the LAMMPS version of the inputs."""
     if isinstance(attrs_list, dict):
         attrs_list = [attrs_list]
+
     def uniq(key, fmt="{}"):
         vals = []
         for a in attrs_list:
@@ -29,102 +45,383 @@ def provenance(attrs_list) -> str:
             if s not in vals:
                 vals.append(s)
         return ",".join(vals) if vals else "?"
+
     return (f"scene {uniq('scene')}, fidelity {uniq('fidelity')} (E = {uniq('E', '{:.3g}')} Pa, "
             f"dt_factor {uniq('dt_factor', '{:g}')}), width {uniq('width_d', '{:g}')} d, "
-            f"seed {uniq('seed')}, LAMMPS {uniq('lammps_version')}")
+            f"seeds {uniq('seed')}, LAMMPS {uniq('lammps_version')}")
 
 
-def _footer(fig, text, rh=None, width=None):
+def _footer(fig, text, models=None, width=None):
     import textwrap
 
-    if rh is not None:
-        text += f"\ntheory: mu0 = {rh.mu0:.3f}, beta = {rh.beta:.3f}, nu = {rh.nu:.3f}"
+    for m in models or []:
+        if m is None:
+            continue
+        m = as_model(m)
+        text += f"\ntheory ({m.name}): {m.label()}"
     width = width or int(17 * fig.get_figwidth())
     text = "\n".join(textwrap.fill(line, width) for line in text.split("\n"))
     fig.text(0.01, 0.005, text, fontsize=6.5, va="bottom", ha="left", color="0.35")
 
 
-def figure3(cases, rh: theory.Rheology, n_full=compare.FULL_MODES):
-    """v_COM(t) per thickness: DEM solid, Eq. 11 dashed, full series dotted.
+def _dem_curve(ax, ens, color, label):
+    ax.plot(ens["t"], ens["mean"], "-", color=color, lw=1.4, label=label)
+    if ens["n"] > 1:
+        ax.fill_between(ens["t"], ens["lo"], ens["hi"], color=color, alpha=0.35, lw=0)
+        ax.fill_between(ens["t"], ens["min"], ens["max"], color=color, alpha=0.12, lw=0)
 
-    ``cases``: list of (com datasets, attrs).  Returns (fig, rows) with the error rows.
+
+def _band(ax, x, band, color, style, label=None, lw=1.2, horizontal=False):
+    if horizontal:
+        ax.plot(band.central, x, style, color=color, lw=lw, label=label)
+        if np.any(band.hi > band.lo):
+            ax.fill_betweenx(x, band.lo, band.hi, color=color, alpha=0.18, lw=0)
+    else:
+        ax.plot(x, band.central, style, color=color, lw=lw, label=label)
+        if np.any(band.hi > band.lo):
+            ax.fill_between(x, band.lo, band.hi, color=color, alpha=0.18, lw=0)
+
+
+def group_attrs(attrs_list) -> dict:
+    """Attributes of an ensemble for the theory: the first seed's, with the mass thickness
+    h nu_settled averaged over the seeds (so h_flow is that of the mean mass)."""
+    a = dict(attrs_list[0])
+    hs = [float(x["h"]) for x in attrs_list]
+    nus = [x.get("nu_settled") for x in attrs_list]
+    if all(n not in (None, "none") for n in nus):
+        mass = float(np.mean([h * float(n) for h, n in zip(hs, nus)]))
+        a["h"] = mass / float(nus[0])
+    else:
+        a["h"] = float(np.mean(hs))
+    return a
+
+
+def _models(rh, slip):
+    paper = as_model(rh)
+    return paper, (as_model(slip) if slip is not None else None)
+
+
+# ----------------------------------------------------------------------------- Figure 3
+FIG3_ENSEMBLE_KEYS = (("v_inf_fit", "v_inf"), ("T_fit", "T_fit"), ("v_dem_end", "v_dem_end"))
+
+
+def fig3_ensemble(rows: list[dict]) -> list[dict]:
+    """Figure 3's ensemble table: one row per group (seeds pooled) from per-seed error rows.
+
+    v_inf and T_fit are fitted per seed with the one-mode shape v_inf (1 - exp(-t/T))
+    (``compare.fit_one_mode``); *_mean +- *_sem over seeds, *_resolved = 2 sem; model values
+    v_inf_paper, T_paper (paper's law) and v_inf_slip, T_slip (slip law); the window errors
+    err_* as mean and sem over seeds.
     """
-    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    out = []
+    err_cols = [c for c in compare.ERROR_COLUMNS if c.startswith(("err_", "bias_"))]
+    for g in ensemble.group(rows, attrs_of=lambda r: {**r, "scene": r.get("scene")}):
+        r0 = g[0]
+        row = {"scene": r0["scene"], "group": r0["group"], "h_d": r0["h_d"], "theta": r0["theta"],
+               "n_seeds": len(g), "seeds": " ".join(str(r.get("seed")) for r in g)}
+        for src, name in FIG3_ENSEMBLE_KEYS:
+            s = ensemble.mean_sem([r.get(src) for r in g])
+            row[f"{name}_mean"], row[f"{name}_sem"] = s["mean"], s["sem"]
+            row[f"{name}_resolved"] = 2 * s["sem"] if math.isfinite(s["sem"]) else float("nan")
+        row.update(v_inf_paper=float(np.mean([r["v_inf"] for r in g])), T_paper=float(np.mean([r["T"] for r in g])),
+                   v_inf_slip=float(np.mean([r["v_inf_slip"] for r in g])),
+                   T_slip=float(np.mean([r["T_slip"] for r in g])))
+        for c in err_cols:
+            s = ensemble.mean_sem([r.get(c) for r in g])
+            row[f"{c}_mean"], row[f"{c}_sem"] = s["mean"], s["sem"]
+        row["note"] = _fig3_group_note(g)
+        out.append(row)
+    return out
+
+
+def _fig3_group_note(g) -> str:
+    """Which windows are empty (NaN) or cut short for this group, and whether the sem is resolved."""
+    notes = []
+    t_end = min(r["t_end"] for r in g)
+    for label, T in (("paper's law", max(r["T"] for r in g)), ("slip law", max(r["T_slip"] for r in g))):
+        if not math.isfinite(T):
+            continue
+        if t_end < T:
+            notes.append(f"{label}: [T, 3T] and [3T, end] empty (NaN), run ends at {t_end:.3g} s < T = {T:.3g} s")
+        elif t_end < 3 * T:
+            notes.append(f"{label}: [3T, end] empty (NaN) and [T, 3T] cut, run ends at {t_end:.3g} s "
+                         f"< 3T = {3 * T:.3g} s")
+    other = [n for r in g for n in str(r.get("note", "")).split("; ")
+             if n and "window" not in n]
+    notes += list(dict.fromkeys(other))
+    if len(g) < 2:
+        notes.append("one seed: sem not resolved")
+    return "; ".join(notes)
+
+
+FIG3_NOTES = [
+    "Figure 3 ensemble: one row per thickness/angle, seeds pooled (n_seeds).",
+    "v_inf, T_fit: per seed, least-squares fit of v_COM(t) = v_inf (1 - exp(-t/T)) (the shape of Eq. 11, "
+    "free v_inf and T); *_mean ± *_sem over seeds (sem = std/sqrt(n), NaN for one seed: not resolved); "
+    "*_resolved = 2 sem, the smallest difference between two such means the ensemble resolves.",
+    "v_inf_paper, T_paper: the paper's law on h_flow; v_inf_slip, T_slip: the law with basal slip.",
+    "err_*: " + compare.ERROR_DEFINITION + "; mean and sem over seeds.",
+]
+FIG3_ERROR_NOTES = [
+    "Figure 3 errors, one row per case (seed).",
+    compare.ERROR_DEFINITION + ".",
+    "eq11 = Eq. 11 (one mode) and series = the full series (50 modes) of the paper's law (no slip); "
+    "slip = full series of the law with basal slip.  Theory on h_flow = h nu_settled / nu.",
+    "v_inf_fit, T_fit: one-mode fit of the DEM curve (free v_inf and T), with least-squares errors.",
+]
+
+
+def figure3(cases, rh, n_full=compare.FULL_MODES, slip=None, n_band=160):
+    """v_COM(t) per thickness: DEM ensemble (mean, sem band, seed range), Eq. 11 dashed, full series
+    dotted (paper's law) and the full series with basal slip dash-dotted, each with its band.
+
+    ``cases``: list of (com datasets, attrs), any number of seeds per group.  ``rh``: the paper
+    model, ``slip``: the slip model (optional).  Returns (fig, rows): rows = per-seed error rows
+    (``compare.error_table``); the ensemble table is ``fig3_ensemble(rows)``.
+    """
+    paper, slipm = _models(rh, slip)
+    fig, ax = plt.subplots(figsize=(6.6, 4.8))
     rows = []
-    order = sorted(range(len(cases)), key=lambda i: float(cases[i][1]["h"]))
-    colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(len(cases), 1)))
-    for k, i in enumerate(order):
-        com, attrs = cases[i]
-        r = compare.com_velocity_errors(com, attrs, rh, n_full=n_full)
-        rows.append(r)
+    groups = ensemble.group(cases)
+    groups.sort(key=lambda g: float(g[0][1]["h"]))
+    colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(len(groups), 1)))
+    for k, g in enumerate(groups):
+        res = [compare.com_velocity_errors(com, attrs, paper, n_full=n_full, slip=slipm) for com, attrs in g]
+        rows += res
         c = colors[k]
-        lab = f"h = {r['h_d']:g} d ({r['h']:.2f} m)"
-        ax.plot(r["t"], r["v_dem"], "-", color=c, lw=1.4, label=f"{lab}: DEM")
-        ax.plot(r["t"], r["v_eq11"], "--", color=c, lw=1.2, label="Eq. 11" if k == 0 else None)
-        ax.plot(r["t"], r["v_full"], ":", color=c, lw=1.5, label=f"series ({n_full} modes)" if k == 0 else None)
+        ens = ensemble.curve_ensemble([r["t"] for r in res], [r["v_dem"] for r in res])
+        r0 = res[0]
+        lab = f"h = {r0['h_d']:g} d (h_flow = {r0['h_flow']:.2f} m), {len(g)} seed{'s' if len(g) > 1 else ''}: DEM"
+        _dem_curve(ax, ens, c, lab)
+        ga = group_attrs([a for _, a in g])
+        tg = np.linspace(0.0, ens["t"][-1], n_band)
+        try:
+            b11 = paper.band(lambda r, ga=ga: compare.theory_com_velocity(tg, ga, r, 1))
+            bse = paper.band(lambda r, ga=ga: compare.theory_com_velocity(tg, ga, r, n_full))
+            ax.plot(tg, b11.central, "--", color=c, lw=1.1, label="Eq. 11 (paper's law)" if k == 0 else None)
+            _band(ax, tg, bse, c, ":", f"series, {n_full} modes (paper's law)" if k == 0 else None, lw=1.5)
+        except ValueError:
+            pass
+        if slipm is not None:
+            try:
+                bsl = slipm.band(lambda r, ga=ga: compare.theory_com_velocity(tg, ga, r, n_full))
+                _band(ax, tg, bsl, c, "-.", "series with basal slip" if k == 0 else None, lw=1.2)
+            except ValueError:
+                pass
+        if math.isfinite(r0["T"]):
+            for mult in (1, 3):
+                if mult * r0["T"] <= ens["t"][-1]:
+                    ax.axvline(mult * r0["T"], color=c, lw=0.5, alpha=0.5)
     thetas = sorted({float(a["theta"]) for _, a in cases})
-    ax.set_xlabel("t [s]")
+    ax.set_xlabel("t [s]   (thin lines: T and 3T of the paper's law, the error windows)")
     ax.set_ylabel(r"$v_{COM}$ [m/s]")
-    ax.set_title(r"Figure 3: COM velocity on the slope, $\theta$ = " + ", ".join(f"{t:g}" for t in thetas) + "°")
-    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title(r"Figure 3: COM velocity on the slope, $\theta$ = " + ", ".join(f"{t:g}" for t in thetas) + "°",
+                 fontsize=10)
+    ax.legend(fontsize=6.5, loc="lower right")
     ax.grid(alpha=0.3)
-    fig.subplots_adjust(bottom=0.2)
-    _footer(fig, provenance([a for _, a in cases]), rh)
+    fig.subplots_adjust(bottom=0.24)
+    _footer(fig, provenance([a for _, a in cases]) + "; DEM: mean over seeds, dark band ± sem, light band seed "
+            "range; theory bands: 1σ of the calibrated covariance", [paper, slipm])
     return fig, compare.error_table(rows)
 
 
-def figure4(com, prof, attrs, rh: theory.Rheology, times_rel=(0.0, 0.25, 0.5, 0.75, 1.0, 1.25)):
-    """vx(y) on the flat plane at several times: DEM solid, Eq. 16 dashed, solve_flat dotted.
+# ----------------------------------------------------------------------------- Figure 4
+FIG4_NOTES = [
+    "Figure 4 ensemble: depth-averaged and surface velocity on the flat plane at each time after the switch, "
+    "seeds pooled: *_mean ± *_sem over seeds (NaN for one seed: not resolved), *_resolved = 2 sem.",
+    "eq16 / solver: Eq. 16 with locking and solve_flat from the seed-mean DEM exit profile (paper's law, on "
+    "h_flow); eq16_sd: 1σ band from the calibrated covariance.",
+]
 
-    Both theories start from the DEM profile nearest the stage switch (depth rescaled to the
-    dilated flowing layer, see ``compare.exit_profile``), so the figure tests the deceleration.
+
+def figure4(cases, rh=None, times_rel=(0.0, 0.25, 0.5, 0.75, 1.0, 1.25), attrs=None, **kw):
+    """vx(y) on the flat plane at several times: DEM ensemble (mean, sem band), Eq. 16 dashed with
+    its band, solve_flat dotted.
+
+    ``cases``: list of (com, prof, attrs) of the seeds of one deceleration case (the old call
+    ``figure4(com, prof, attrs, rh)`` still works).  Both theories start from the seed-mean DEM
+    profile at the snapshot nearest the stage switch, on a depth axis mapped onto the model's
+    h_flow (``compare.exit_profile``), so the figure tests the deceleration.
+    Returns (fig, table rows).
     """
-    fp = compare.flat_profiles(com, prof, attrs, rh, times_rel)
-    fig, ax = plt.subplots(figsize=(5.6, 5.2))
-    colors = plt.cm.plasma(np.linspace(0.0, 0.85, len(fp["t_rel"])))
-    for k, tr in enumerate(fp["t_rel"]):
+    if isinstance(cases, dict):  # old signature figure4(com, prof, attrs, rh)
+        com, prof, attrs_, rh_ = cases, rh, times_rel, attrs
+        cases, rh = [(com, prof, attrs_)], rh_
+        times_rel = kw.pop("times", (0.0, 0.25, 0.5, 0.75, 1.0, 1.25))
+    paper = as_model(rh)
+    r = paper.rheology()
+    fps = [compare.flat_profiles(com, prof, a, r, times_rel, solver=False) for com, prof, a in cases]
+    a0 = group_attrs([a for _, _, a in cases])
+    hf = compare.theory_thickness(a0, r)
+    d, g = float(a0["d"]), float(a0.get("g", 9.81))
+    xi = np.linspace(0.0, 1.0, 200)
+    v_s = np.mean([np.interp(xi, fp["y_th"] / fp["h_flow"], fp["v_s"]) for fp in fps], axis=0)
+    t_rel = np.mean([fp["t_rel"] for fp in fps], axis=0)
+    y_th = xi * hf
+    # DEM: every seed on the first seed's depth grid
+    y_dem = fps[0]["y_dem"]
+    order = np.argsort(y_dem)
+    fig, ax = plt.subplots(figsize=(5.8, 5.4))
+    colors = plt.cm.plasma(np.linspace(0.0, 0.85, len(t_rel)))
+    grid = theory.solver.make_grid(hf, 200).y
+    v0 = np.maximum(np.interp(grid, y_th, v_s), 0.0)
+    v0[-1] = 0.0
+    fs = theory.solve_flat(v0, hf, d, r, g, n_nodes=200, t_eval=np.maximum(t_rel, 0.0))
+    rows = []
+    for k, tr in enumerate(t_rel):
         c = colors[k]
-        ax.plot(fp["v_dem"][k], fp["y_dem"], "-", color=c, lw=1.4, label=f"t - t_s = {tr:.2f} s")
-        ax.plot(fp["v_eq16"][k], fp["y_th"], "--", color=c, lw=1.1)
-        ax.plot(fp["v_solver"][k], fp["y_solver"], ":", color=c, lw=1.5)
-    h = float(attrs["h"])
+        V = []
+        for fp in fps:
+            yy, vv = fp["y_dem"], fp["v_dem"][k]
+            o = np.argsort(yy)
+            vi = np.interp(y_dem[order], yy[o], np.where(np.isfinite(vv[o]), vv[o], np.nan), left=np.nan, right=np.nan)
+            V.append(vi)
+        V = np.array(V)
+        n = V.shape[0]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            mean = np.nanmean(V, axis=0)
+            sem = np.nanstd(V, axis=0, ddof=1) / np.sqrt(n) if n > 1 else np.full(mean.shape, np.nan)
+        yd = y_dem[order]
+        ax.plot(mean, yd, "-", color=c, lw=1.4, label=f"t - t_s = {tr:.2f} s")
+        if n > 1:
+            ax.fill_betweenx(yd, mean - sem, mean + sem, color=c, alpha=0.3, lw=0)
+        b16 = paper.band(lambda rr, k=k: compare.eq16_profiles(v_s, y_th, [t_rel[k]],
+                                                                flowing_thickness(a0, rr.nu), d, rr, g)[0])
+        _band(ax, y_th, b16, c, "--", horizontal=True, lw=1.1)
+        ax.plot(fs.v[:, k], fs.y, ":", color=c, lw=1.5)
+        ok = np.isfinite(V) & (yd >= 0) & (yd <= hf)
+        dav = [float(np.mean(V[i][ok[i]])) if ok[i].any() else float("nan") for i in range(n)]
+        top = [float(V[i][ok[i]][0]) if ok[i].any() else float("nan") for i in range(n)]
+        s1, s2 = ensemble.mean_sem(dav), ensemble.mean_sem(top)
+        rows.append({"t_rel": float(tr), "n_seeds": n, "v_depth_mean_dem_mean": s1["mean"],
+                     "v_depth_mean_dem_sem": s1["sem"],
+                     "v_depth_mean_dem_resolved": 2 * s1["sem"] if math.isfinite(s1["sem"]) else float("nan"),
+                     "v_surface_dem_mean": s2["mean"], "v_surface_dem_sem": s2["sem"],
+                     "v_depth_mean_eq16": float(np.mean(b16.central)), "v_depth_mean_eq16_sd": float(np.mean(b16.sd)),
+                     "v_depth_mean_solver": float(np.trapezoid(fs.v[:, k], fs.y) / hf),
+                     "note": "" if n > 1 else "one seed: sem not resolved"})
+    h = hf
     ax.set_ylim(h * 1.02, -0.05 * h)
     ax.set_xlim(left=-0.1)
     ax.set_xlabel(r"$v_x$ [m/s]")
-    ax.set_ylabel("depth below the flowing surface y [m]")
-    ax.plot([], [], "k-", label="DEM")
-    ax.plot([], [], "k--", label="Eq. 16 (+ locking)")
+    ax.set_ylabel("depth below the flowing surface y [m] (base at h_flow)")
+    ax.plot([], [], "k-", label=f"DEM (mean of {len(cases)} seed{'s' if len(cases) > 1 else ''})")
+    ax.plot([], [], "k--", label="Eq. 16 (+ locking), 1σ band")
     ax.plot([], [], "k:", label="solve_flat (locking)")
     ax.legend(fontsize=7, loc="lower right")
-    ax.set_title(f"Figure 4: deceleration on the flat plane, h = {float(attrs['h_d']):g} d, "
-                 f"θ = {float(attrs['theta']):g}°", fontsize=10)
+    ax.set_title(f"Figure 4: deceleration on the flat plane, h = {float(a0['h_d']):g} d, "
+                 f"θ = {float(a0['theta']):g}°", fontsize=10)
     ax.grid(alpha=0.3)
     fig.subplots_adjust(bottom=0.2)
-    _footer(fig, provenance(attrs) + f"; t_s = DEM snapshot at {fp['exit_time']:.2f} s "
-            f"(switch at {fp['t_switch']:.2f} s)", rh)
-    return fig, fp
+    src = fps[0]["switch_source"]
+    _footer(fig, provenance([a for _, _, a in cases]) + f"; t_s = DEM snapshot at {fps[0]['exit_time']:.2f} s "
+            f"(switch at {fps[0]['t_switch']:.2f} s, from the {src})", [paper])
+    return fig, rows
 
 
-def figure5(cases, rh: theory.Rheology, solver=True):
-    """Lbar_COM against eps/(mu0 g): DEM points vs Eq. 19 line, Eq. 18 and the solver.
+# ----------------------------------------------------------------------------- Figure 5
+FIG5_ENSEMBLE_KEYS = ("dem_L_flat", "dem_eps", "x_measured", "dem_v_exit", "dem_v_peak",
+                      "ratio_dem_eq19_measured_eps", "ratio_dem_eq18", "ratio_dem_solver_L_flat",
+                      "ratio_vexit_eq25_one_mode", "ratio_vexit_eq25_plug", "ratio_vpeak_eq25_one_mode",
+                      "ratio_vpeak_eq25_plug", "ratio_vexit_eq11")
+FIG5_NOTES = [
+    "Figure 5 ensemble: one row per (h, θ, H_COM), seeds pooled (n_seeds); *_mean ± *_sem over seeds "
+    "(NaN for one seed: not resolved); *_resolved = 2 sem, the smallest difference the ensemble resolves.",
+    "L_flat = x_COM(stop) − x_COM(switch) and ε = ke at the switch, from the exact switch/stop states "
+    "(file attributes) when present, else from the series samples (switch_source).",
+    "Eq. 25 with both prefactors: one_mode = 3κ₁/(2√5) = 1.25 (the paper, from Eq. 11), plug = √2 (the "
+    "t_s ≪ T start of the full series); ratio_vexit = DEM v_COM at the foot / Eq. 25, ratio_vpeak = peak "
+    "v_COM on the slope / Eq. 25.",
+    "eq18, eq19 (at the mean measured ε): paper's law on h_flow, *_sd = 1σ from the calibrated covariance.",
+]
+
+
+def fig5_ensemble(rows: list[dict], paper=None) -> list[dict]:
+    """Figure 5's ensemble table from per-seed ``runout_comparison`` rows (module notes)."""
+    out = []
+    for g in ensemble.group(rows, attrs_of=lambda r: {**r, "scene": r.get("scene")}):
+        r0 = g[0]
+        row = {"scene": r0["scene"], "group": r0["group"], "theta": r0["theta"], "H_com": r0["H_com"],
+               "h_d": r0["h_d"], "n_seeds": len(g), "seeds": " ".join(str(r.get("seed")) for r in g)}
+        row.update(ensemble.summarize(g, FIG5_ENSEMBLE_KEYS, ranges=("dem_L_flat", "x_measured")))
+        for k in ("eq18", "eq19_pred_eps", "solver_L_flat", "v_exit_eq25_one_mode", "v_exit_eq25_plug",
+                  "v_exit_eq11", "eq18_sd", "eq19_measured_eps_sd"):
+            vals = [r.get(k, float("nan")) for r in g]
+            row[k] = float(np.mean(vals)) if vals else float("nan")
+        row["switch_source"] = ",".join(sorted({str(r.get("dem_switch_source")) for r in g}))
+        notes = list(dict.fromkeys(n for r in g for n in [str(r.get("note", ""))] if n))
+        if len(g) < 2:
+            notes.append("one seed: sem not resolved")
+        row["note"] = "; ".join(notes)
+        out.append(row)
+    return out
+
+
+def _runout_bands(row, attrs, paper):
+    """1σ of Eq. 18 and of Eq. 19 at the measured eps (linearised over the paper model's covariance)."""
+    H, d, th, g = (compare._f(attrs, "H_com"), compare._f(attrs, "d"), compare._f(attrs, "theta"),
+                   compare._f(attrs, "g", 9.81))
+    out = {"eq18_sd": float("nan"), "eq19_measured_eps_sd": float("nan")}
+    if H is None:
+        return out
+    try:
+        b = paper.band(lambda r: float(theory.flat_distance(H, flowing_thickness(attrs, r.nu), d, th, r, g)))
+        out["eq18_sd"] = float(b.sd)
+    except ValueError:
+        pass
+    eps = row["dem_eps"]
+    b = paper.band(lambda r: eps / (r.mu0 * g))
+    out["eq19_measured_eps_sd"] = float(b.sd)
+    return out
+
+
+def figure5(cases, rh, solver=True):
+    """Lbar_COM against eps/(mu0 g): DEM ensemble points (mean ± sem, seed range) vs the Eq. 19 line
+    with its band, Eq. 18 points with 1σ bars and the solver.
 
     DEM points use the measured exit kinetic energy; Eq. 18 and solver points are placed at
-    their own predicted exit energy.  Returns (fig, rows).
+    their own predicted exit energy.  Returns (fig, rows) with one row per case (seed); the
+    ensemble table is ``fig5_ensemble(rows)``.
     """
-    rows = [compare.runout_comparison(com, attrs, rh, solver=solver) for com, attrs in cases]
-    fig, ax = plt.subplots(figsize=(5.6, 5.0))
-    xs = [r["x_measured"] for r in rows] + [r["x_pred"] for r in rows]
-    xmax = 1.1 * max([x for x in xs if math.isfinite(x)] + [1e-3])
-    ax.plot([0, xmax], [0, xmax], "k-", lw=1, label="Eq. 19: ε/(μ0 g)")
-    ax.plot([r["x_measured"] for r in rows], [r["dem_L_flat"] for r in rows], "o", ms=7, color="C0", label="DEM")
-    ax.plot([r["x_pred"] for r in rows], [r["eq18"] for r in rows], "s", mfc="none", color="C1",
-            label="Eq. 18 (one mode + locking)")
+    paper = as_model(rh)
+    r = paper.rheology()
+    rows = []
+    for com, attrs in cases:
+        row = compare.runout_comparison(com, attrs, r, solver=solver)
+        row.update(_runout_bands(row, attrs, paper))
+        rows.append(row)
+    ens = fig5_ensemble(rows)
+    fig, ax = plt.subplots(figsize=(5.8, 5.2))
+    xs = [x for rr in rows for x in (rr["x_measured"], rr["x_pred"])] + [e["x_measured_max"] for e in ens]
+    xmax = 1.15 * max([x for x in xs if math.isfinite(x)] + [1e-3])
+    xg = np.linspace(0.0, xmax, 50)
+    mu0c = paper.params["mu0"]
+    g = float(cases[0][1].get("g", 9.81)) if cases else 9.81
+    b19 = paper.band(lambda rr: xg * mu0c / rr.mu0)
+    _band(ax, xg, b19, "k", "-", "Eq. 19: ε/(μ0 g) (band: σ of μ0)", lw=1.0)
+    for e in ens:
+        ax.plot([e["x_measured_min"], e["x_measured_max"]], [e["dem_L_flat_mean"]] * 2, "-", color="C0", lw=0.6,
+                alpha=0.5)
+        ax.plot([e["x_measured_mean"]] * 2, [e["dem_L_flat_min"], e["dem_L_flat_max"]], "-", color="C0", lw=0.6,
+                alpha=0.5)
+    ax.errorbar([e["x_measured_mean"] for e in ens], [e["dem_L_flat_mean"] for e in ens],
+                xerr=[np.nan_to_num(e["x_measured_sem"]) for e in ens],
+                yerr=[np.nan_to_num(e["dem_L_flat_sem"]) for e in ens], fmt="o", ms=6, color="C0",
+                label="DEM (mean ± sem over seeds)")
+    pred = {}
+    for rr in rows:
+        pred.setdefault((rr["scene"], rr["group"]), []).append(rr)
+    px = [float(np.mean([q["x_pred"] for q in v])) for v in pred.values()]
+    ax.errorbar(px, [float(np.mean([q["eq18"] for q in v])) for v in pred.values()],
+                yerr=[np.nan_to_num(float(np.mean([q["eq18_sd"] for q in v]))) for v in pred.values()],
+                fmt="s", mfc="none", color="C1", label="Eq. 18 (one mode + locking), 1σ")
     if solver:
-        ax.plot([r["x_pred"] for r in rows], [r["solver_L_flat"] for r in rows], "x", color="C2",
+        ax.plot(px, [float(np.mean([q["solver_L_flat"] for q in v])) for v in pred.values()], "x", color="C2",
                 label="numerical solver")
-    for r in rows:
-        ax.annotate(r["case"], (r["x_measured"], r["dem_L_flat"]), fontsize=6, xytext=(3, -8),
-                    textcoords="offset points")
+    for e in ens:
+        ax.annotate(f"{e['group']} (n={e['n_seeds']})", (e["x_measured_mean"], e["dem_L_flat_mean"]), fontsize=6,
+                    xytext=(3, -8), textcoords="offset points")
     ax.set_xlabel(r"$\epsilon_s^k / (\mu_0 g)$ [m]")
     ax.set_ylabel(r"$\bar L_{COM}$ [m]")
     ax.set_xlim(0, xmax)
@@ -132,43 +429,133 @@ def figure5(cases, rh: theory.Rheology, solver=True):
     ax.set_title("Figure 5: distance on the flat plane", fontsize=10)
     ax.legend(fontsize=7, loc="upper left")
     ax.grid(alpha=0.3)
-    fig.subplots_adjust(bottom=0.2)
-    _footer(fig, provenance([a for _, a in cases]) + "\nDEM ε = translational KE per unit mass at the switch "
-            "(includes fluctuations)", rh)
+    fig.subplots_adjust(bottom=0.24)
+    srcs = ",".join(sorted({str(rr["dem_switch_source"]) for rr in rows}))
+    _footer(fig, provenance([a for _, a in cases]) + f"\nDEM ε = KE per unit mass at the switch (includes "
+            f"fluctuations), switch state from the {srcs}; g = {g:g}", [paper])
     return fig, rows
 
 
-def figure_mu_of_I(cal, cases):
-    """mu(I): bulk points per depth (small), per-case means with errors, Eq. 5 fit, saturating fit."""
-    from analysis.science.calibration import mu_saturating
+# ----------------------------------------------------------------------------- calibration figure
+def figure_mu_of_I(cal, cases, check_rows=None):
+    """Three panels: (a) mu(I): bulk points, group means, Eq. 5 with its band, saturating law;
+    (b) steady profiles against height above the base: DEM group means vs the paper's law and the
+    law with slip (bands); (c) the calibration check: model / DEM - 1 of the steady v_COM for both
+    models, held-out flows open, +-5 % shaded."""
+    from analysis.science.calibration import calibration_check, mu_saturating
 
-    fig, ax = plt.subplots(figsize=(5.8, 4.6))
-    colors = plt.cm.coolwarm(np.linspace(0, 1, max(len(cases), 1)))
+    if check_rows is None:
+        check_rows, _ = calibration_check(cal, cases, [c.get("in_fit", True) for c in cal.cases])
+    paper = cal.models[PAPER]
+    slipm = cal.models.get(SLIP)
+    fig, axs = plt.subplots(1, 3, figsize=(13.5, 4.8))
+    ax = axs[0]
+    groups = ensemble.group(cases, attrs_of=lambda c: c.attrs)
+    groups.sort(key=lambda g: (g[0].scene, g[0].theta, g[0].h))
+    colors = plt.cm.coolwarm(np.linspace(0, 1, max(len(groups), 1)))
+    in_fit = {r["case"] if not r.get("scene") else (r["scene"], r["case"]): r.get("in_fit", True) for r in cal.cases}
     Imax = 0.0
-    for c, col in zip(sorted(cases, key=lambda c: (c.theta, c.h)), colors):
-        mu = math.tan(math.radians(c.theta))
-        Ib = c.I[c.bulk]
-        Imax = max(Imax, float(np.nanmax(Ib)))
-        ax.plot(Ib, c.mu[c.bulk], ".", color=col, ms=4, alpha=0.6)
-        ax.errorbar([c.I_mean], [mu], xerr=[c.I_err], fmt="o", color=col, ms=7, mec="k",
-                    label=f"θ = {c.theta:g}°, h = {c.h_d:g} d")
-    Ig = np.linspace(0, 1.3 * Imax, 200)
-    ax.plot(Ig, cal.mu0 + cal.beta * Ig, "k-",
-            label=f"Eq. 5: μ0 = {cal.mu0:.3f} ± {cal.mu0_err:.3f}, β = {cal.beta:.2f} ± {cal.beta_err:.2f}")
+    for g, col in zip(groups, colors):
+        c0 = g[0]
+        fit = in_fit.get((c0.scene, c0.case), in_fit.get(c0.case, True))
+        mu = math.tan(math.radians(c0.theta))
+        for c in g:
+            Ib = c.I[c.bulk]
+            Imax = max(Imax, float(np.nanmax(Ib)))
+            ax.plot(Ib, c.mu[c.bulk], ".", color=col, ms=3, alpha=0.5)
+        s = ensemble.mean_sem([c.I_mean for c in g])
+        te = [c.I_err for c in g]
+        err = s["sem"] if math.isfinite(s["sem"]) else (te[0] if math.isfinite(te[0]) else 0.0)
+        ax.errorbar([s["mean"]], [mu], xerr=[err], fmt="o" if fit else "D", ms=7, mec="k",
+                    color=col if fit else "none", ecolor=col,
+                    label=f"θ = {c0.theta:g}°, h = {c0.h_d:g} d, {len(g)} seed{'s' if len(g) > 1 else ''}"
+                          + ("" if fit else " (held out)"))
+    Ig = np.linspace(0, 1.3 * Imax, 120)
+    b = paper.band(lambda r: r.mu0 + r.beta * Ig)
+    e = paper.errors
+    corr = cal.linear.get("corr_mu0_beta", float("nan"))
+    _band(ax, Ig, b, "k", "-", f"Eq. 5 (both models):\nμ0 = {cal.mu0:.4g} ± {e['mu0']:.2g}, "
+          f"β = {cal.beta:.3g} ± {e['beta']:.2g}\n(corr {corr:.2f})")
     s = cal.saturating
     if s.get("ok"):
         Ip = Ig[Ig > 0]
         ax.plot(Ip, mu_saturating(Ip, s["mu_s"], s["mu_2"], s["I0"]), "--", color="0.4",
-                label=f"saturating: μs = {s['mu_s']:.3f}, μ2 = {s['mu_2']:.2f}, I0 = {s['I0']:.2g}")
+                label=f"saturating: μs = {s['mu_s']:.3f},\nμ2 = {s['mu_2']:.2f}, I0 = {s['I0']:.2g}")
     ax.set_xlabel("I (Eq. 4)")
     ax.set_ylabel(r"μ = τ/N (= tan θ)")
     ax.set_xlim(0, 1.3 * Imax)
-    ax.set_title(f"μ(I) from steady flows (bulk: {cal.settings['n_top_d']:g} d below the surface "
-                 f"to {cal.settings['n_base_d']:g} d above the base)", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title(f"(a) μ(I), bulk: {cal.settings['n_top_d']:g} d below the surface to "
+                 f"{cal.settings['n_base_d']:g} d above the base", fontsize=8.5)
+    ax.legend(fontsize=5.5, loc="lower right", framealpha=0.85)
     ax.grid(alpha=0.3)
-    fig.subplots_adjust(bottom=0.2)
-    _footer(fig, provenance([c.attrs for c in cases]) + f"; ν = {cal.nu:.3f} ± {cal.nu_err:.3f}")
+    # (b) profiles against the height above the base
+    ax = axs[1]
+    for g, col in zip(groups, colors):
+        c0 = g[0]
+        z = (c0.h - c0.y) / c0.d
+        V = np.array([c.v for c in g])
+        m = V.mean(axis=0)
+        ok = (c0.nu > 0.25 * c0.nu_mean) & (z > 0)
+        ax.plot(m[ok], z[ok], "-", color=col, lw=1.3)
+        if len(g) > 1:
+            se = V.std(axis=0, ddof=1) / math.sqrt(len(g))
+            ax.fill_betweenx(z[ok], (m - se)[ok], (m + se)[ok], color=col, alpha=0.3, lw=0)
+        mh = float(np.mean([c.mass_h for c in g]))
+        g_ = float(c0.attrs.get("g", 9.81))
+
+        def prof(r, c0=c0, mh=mh, g_=g_):
+            hf = mh / r.nu
+            zz = np.linspace(0.0, hf, 80)
+            return theory.steady_profile(hf - zz, hf, c0.d, c0.theta, r, g_)
+
+        for model, style in ((paper, "--"), (slipm, "-.")):
+            if model is None:
+                continue
+            try:
+                bb = model.band(prof)
+            except ValueError:
+                continue
+            hf = mh / model.params["nu"]
+            _band(ax, np.linspace(0.0, hf, 80) / c0.d, bb, col, style, horizontal=True, lw=1.0)
+    ax.plot([], [], "k-", label="DEM (mean over seeds)")
+    ax.plot([], [], "k--", label="paper's law (no slip)")
+    if slipm is not None:
+        ax.plot([], [], "k-.", label=f"with slip, ℓ = {slipm.params['slip_length_d']:.2f} "
+                                     f"± {slipm.errors['slip_length_d']:.2f} d")
+    ax.set_xlabel("v [m/s]")
+    ax.set_ylabel("height above the base [d]")
+    ax.set_ylim(bottom=0)
+    ax.set_xlim(left=0)
+    ax.set_title("(b) steady profiles (theory on h_flow)", fontsize=8.5)
+    ax.legend(fontsize=6.5, loc="upper left")
+    ax.grid(alpha=0.3)
+    # (c) calibration check
+    ax = axs[2]
+    aim = 0.05
+    ax.axhspan(-100 * aim, 100 * aim, color="0.9")
+    ax.axhline(0, color="0.5", lw=0.8)
+    for k, rr in enumerate(check_rows):
+        for name, mk, col, dx in ((PAPER, "s", "C1", -0.12), (SLIP, "o", "C0", 0.12)):
+            key = f"err_{name}"
+            if key not in rr:
+                continue
+            vd = rr["v_com_dem_mean"]
+            sd_m = rr.get(f"v_model_{name}_sd", float("nan"))
+            sem = rr["v_com_dem_sem"] if math.isfinite(rr["v_com_dem_sem"]) else rr["v_com_dem_time_sem"]
+            rel_err = math.hypot(np.nan_to_num(sd_m) / vd, np.nan_to_num(sem) * rr[f"v_model_{name}"] / vd**2)
+            ax.errorbar([k + dx], [100 * rr[key]], yerr=[100 * rel_err], fmt=mk, color=col,
+                        mfc=col if rr["in_fit"] else "none", ms=6,
+                        label=({PAPER: "paper's law", SLIP: "with basal slip"}[name] if k == 0 else None))
+    ax.set_xticks(range(len(check_rows)))
+    ax.set_xticklabels([f"{rr['group']}" + ("" if rr["in_fit"] else "\n(held out)") for rr in check_rows],
+                       rotation=45, ha="right", fontsize=6.5)
+    ax.set_ylabel(r"steady $v_{COM}$: model / DEM − 1 [%]")
+    ax.set_title(f"(c) calibration check (grey: ±{100 * aim:g} %; open: held out)", fontsize=8.5)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.subplots_adjust(bottom=0.3, wspace=0.3)
+    _footer(fig, provenance([c.attrs for c in cases]) + f"; ν_flow = {cal.nu:.4g} ± {cal.nu_err:.2g}; "
+            f"slip: {cal.slip.get('verdict', '')}", [paper, slipm], width=200)
     return fig
 
 
@@ -179,69 +566,110 @@ def _load(paths):
     return [read(p) for p in paths]
 
 
-def _rheology(path):
-    from analysis.science.calibration import load_rheology
+def _model_pair(path):
+    from analysis.science.models import load_models
 
-    return load_rheology(path)
+    models = load_models(path)
+    return models[PAPER], models.get(SLIP)
 
 
-def make_calibration(com_paths, profile_paths, json_path, figure_path, table_path=None):
-    """Calibrate mu(I) from steady cases; write rheology.json, the mu(I) figure and a per-case table."""
+def make_calibration(com_paths, profile_paths, json_path, figure_path, table_path=None, in_fit=None,
+                     ensemble_csv=None, check_csv=None, check_md=None, slip_velocity="apparent"):
+    """Calibrate from steady cases; write rheology.json, the calibration figure, the per-case table
+    (``table_path``), the per-group ensemble table and the calibration check (csv + md).
+
+    ``in_fit``: one flag per case (False = held out of the fit, still checked); default all True.
+    """
     import json
 
-    from analysis.science.calibration import calibrate_files
+    from analysis.science import calibration as cal_mod
 
-    cal, cases = calibrate_files(list(zip(com_paths, profile_paths)))
+    flags = None if in_fit is None else [bool(f) for f in in_fit]
+    cal, cases = cal_mod.calibrate_files(list(zip(com_paths, profile_paths)), in_fit=flags,
+                                         slip_velocity=slip_velocity)
+    rows, summary = cal_mod.calibration_check(cal, cases, flags)
+    j = cal.to_json()
+    j["check"] = cal_mod._clean(summary)
     with open(json_path, "w") as fh:
-        json.dump(cal.to_json(), fh, indent=2)
-    fig = figure_mu_of_I(cal, cases)
+        json.dump(j, fh, indent=2)
+    fig = figure_mu_of_I(cal, cases, rows)
     fig.savefig(figure_path, dpi=150)
     plt.close(fig)
     if table_path is not None:
-        compare.write_table(cal.cases, csv_path=table_path)
+        write_table(cal.cases, csv_path=table_path)
+    if ensemble_csv is not None:
+        write_table(cal.groups, csv_path=ensemble_csv)
+    notes = cal_mod.CHECK_NOTES + cal_mod.check_summary_lines(summary) + [
+        f"Slip law ({cal.slip['slip_velocity']} slip velocity): ℓ = "
+        f"{cal.models[SLIP].params['slip_length_d']:.3g} ± {cal.models[SLIP].errors['slip_length_d']:.2g} d; "
+        + cal.slip["verdict"] + "."]
+    if check_csv is not None or check_md is not None:
+        write_table(rows, check_csv, check_md, notes=notes)
     print(json.dumps({k: getattr(cal, k) for k in ("mu0", "mu0_err", "beta", "beta_err", "nu", "nu_err")}))
+    print(json.dumps({"slip_length_d": cal.models[SLIP].params["slip_length_d"],
+                      "slip_length_d_err": cal.models[SLIP].errors["slip_length_d"], **cal_mod._clean(summary)}))
     return cal
 
 
-def make_figure3(com_paths, rheology_path, figure_path, csv_path, md_path):
-    rh = _rheology(rheology_path)
-    fig, rows = figure3(_load(com_paths), rh)
+def make_figure3(com_paths, rheology_path, figure_path, csv_path, md_path, ensemble_csv=None, ensemble_md=None):
+    paper, slipm = _model_pair(rheology_path)
+    fig, rows = figure3(_load(com_paths), paper, slip=slipm)
     fig.savefig(figure_path, dpi=150)
     plt.close(fig)
-    compare.write_table(rows, csv_path, md_path)
-    for r in rows:
+    write_table(rows, csv_path, md_path, notes=FIG3_ERROR_NOTES)
+    ens = fig3_ensemble(rows)
+    if ensemble_csv is not None or ensemble_md is not None:
+        write_table(ens, ensemble_csv, ensemble_md, notes=FIG3_NOTES)
+    for r in ens:
         print(r)
+    return rows, ens
+
+
+def make_figure4(com_paths, profile_paths, rheology_path, figure_path, csv_path=None, md_path=None):
+    from analysis.post.h5io import read
+
+    if isinstance(com_paths, (str, bytes)) or hasattr(com_paths, "__fspath__"):
+        com_paths, profile_paths = [com_paths], [profile_paths]
+    paper, _ = _model_pair(rheology_path)
+    cases = []
+    for c, p in zip(com_paths, profile_paths):
+        com, _ = read(c)
+        prof, attrs = read(p)
+        cases.append((com, prof, attrs))
+    fig, rows = figure4(cases, paper)
+    fig.savefig(figure_path, dpi=150)
+    plt.close(fig)
+    if csv_path is not None or md_path is not None:
+        write_table(rows, csv_path, md_path, notes=FIG4_NOTES)
     return rows
 
 
-def make_figure4(com_path, profile_path, rheology_path, figure_path):
-    from analysis.post.h5io import read
-
-    rh = _rheology(rheology_path)
-    com, _ = read(com_path)
-    prof, attrs = read(profile_path)
-    fig, _ = figure4(com, prof, attrs, rh)
-    fig.savefig(figure_path, dpi=150)
-    plt.close(fig)
-
-
-FIG5_COLUMNS = ("scene", "case", "theta", "H_com", "h_d", "dem_eps", "eps_pred", "solver_eps", "dem_L_flat",
-                "eq19_measured_eps", "eq19_pred_eps", "eq18", "solver_L_flat", "ratio_dem_eq19_measured_eps",
+FIG5_COLUMNS = ("scene", "group", "case", "seed", "theta", "H_com", "h_d", "h_flow", "dem_switch_source",
+                "dem_eps", "eps_pred", "solver_eps", "dem_L_flat", "eq19_measured_eps", "eq19_measured_eps_sd",
+                "eq19_pred_eps", "eq18", "eq18_sd", "solver_L_flat", "ratio_dem_eq19_measured_eps",
                 "ratio_dem_eq19_pred_eps", "ratio_dem_eq18", "ratio_dem_solver_L_flat", "dem_v_exit",
-                "v_exit_eq11", "v_exit_eq25", "ratio_vexit_eq11", "ratio_vexit_eq25", "dem_t_switch",
-                "t_s_eq12", "note")
+                "dem_v_peak", "v_exit_eq11", "v_exit_eq25_one_mode", "v_exit_eq25_plug", "ratio_vexit_eq11",
+                "ratio_vexit_eq25_one_mode", "ratio_vexit_eq25_plug", "ratio_vpeak_eq25_one_mode",
+                "ratio_vpeak_eq25_plug", "dem_t_switch", "t_s_eq12", "note")
+FIG5_RUNOUT_NOTES = [
+    "Figure 5, one row per case (seed).  L_flat = x_COM(stop) − x_COM(switch), ε = ke at the switch "
+    "(dem_switch_source: file attributes = the exact switch state, series = the last slope sample).",
+    "Eq. 25: one_mode prefactor 1.25 (3κ₁/(2√5), the paper), plug prefactor √2; vexit = v_COM at the foot, "
+    "vpeak = peak v_COM on the slope.  Theory: paper's law on h_flow = h nu_settled / nu; *_sd: 1σ from the "
+    "calibrated covariance.",
+]
 
 
-def make_figure5(com_paths, rheology_path, figure_path, csv_path, md_path):
-    rh = _rheology(rheology_path)
-    fig, rows = figure5(_load(com_paths), rh)
+def make_figure5(com_paths, rheology_path, figure_path, csv_path, md_path, ensemble_csv=None, ensemble_md=None):
+    paper, _ = _model_pair(rheology_path)
+    fig, rows = figure5(_load(com_paths), paper)
     fig.savefig(figure_path, dpi=150)
     plt.close(fig)
     table = [{k: r.get(k) for k in FIG5_COLUMNS} for r in rows]
-    compare.write_table(table, csv_path, md_path)
+    write_table(table, csv_path, md_path, notes=FIG5_RUNOUT_NOTES)
+    ens = fig5_ensemble(rows)
+    if ensemble_csv is not None or ensemble_md is not None:
+        write_table(ens, ensemble_csv, ensemble_md, notes=FIG5_NOTES)
     for r in table:
         print(r)
-    return table
-
-
-# ----------------------------------------------------------------------------- workflow selection
+    return table, ens

@@ -1,23 +1,29 @@
-# Science: calibration of mu(I) from the steady scene and Figures 3-5 of the paper
-# (DEM against theory).  Every target is asked for only when the scenes it needs are
-# in the config: `science_outputs()` lists them (add it to `rule all`).  Which case
-# feeds which figure: select_cases in common.smk.
+# Science: calibration of the theory (mu(I), flowing solid fraction, basal slip) from the steady
+# scenes and Figures 3-5 of the paper (DEM against theory), ensembles over seeds.  Every target
+# is asked for only when the scenes it needs are in the config: `science_outputs()` lists them
+# (add it to `rule all`).  Which case feeds which figure: select_cases in common.smk.  A scene
+# named `steady_holdout` is measured and checked by the calibration but not fitted.
 
 
 SCIENCE = select_cases(CASES.values())
-SCIENCE_DEC = [SCIENCE["deceleration"]] if SCIENCE["deceleration"] is not None else []
+SCIENCE_DEC = SCIENCE["deceleration"]
+SCIENCE_STEADY = SCIENCE["steady"] + SCIENCE["steady_holdout"]
 science_outputs = lambda: science_targets(SCIENCE)  # noqa: E731
 
 
 rule calibrate:
     input:
-        com=case_paths(SCIENCE["steady"], "com.h5"),
-        profiles=case_paths(SCIENCE["steady"], "profiles.h5"),
+        com=case_paths(SCIENCE_STEADY, "com.h5"),
+        profiles=case_paths(SCIENCE_STEADY, "profiles.h5"),
     params:
-        provenance=provenance_of(SCIENCE["steady"]),
+        provenance=provenance_of(SCIENCE_STEADY),
+        in_fit=[c.scene != "steady_holdout" for c in SCIENCE_STEADY],
     output:
         rheology="results/calibration/rheology.json",
         table="results/tables/calibration_cases.csv",
+        ensemble="results/tables/calibration_ensemble.csv",
+        check_csv="results/tables/calibration_check.csv",
+        check_md="results/tables/calibration_check.md",
         figure=report("results/figures/mu_of_I.png", caption="../report/mu_of_I.rst", category="Calibration"),
     conda:
         "../envs/longrunout.yaml"
@@ -38,6 +44,8 @@ rule fig3:
         figure=report("results/figures/fig3_com_velocity.png", caption="../report/fig3.rst", category="Figure 3"),
         csv="results/tables/fig3_errors.csv",
         md="results/tables/fig3_errors.md",
+        ensemble_csv="results/tables/fig3_ensemble.csv",
+        ensemble_md="results/tables/fig3_ensemble.md",
     conda:
         "../envs/longrunout.yaml"
     log:
@@ -56,6 +64,8 @@ rule fig4:
         provenance=provenance_of(SCIENCE_DEC + SCIENCE["steady"]),
     output:
         figure=report("results/figures/fig4_flat_profiles.png", caption="../report/fig4.rst", category="Figure 4"),
+        ensemble_csv="results/tables/fig4_ensemble.csv",
+        ensemble_md="results/tables/fig4_ensemble.md",
     conda:
         "../envs/longrunout.yaml"
     log:
@@ -75,6 +85,8 @@ rule fig5:
         figure=report("results/figures/fig5_flat_distance.png", caption="../report/fig5.rst", category="Figure 5"),
         csv="results/tables/fig5_runout.csv",
         md="results/tables/fig5_runout.md",
+        ensemble_csv="results/tables/fig5_ensemble.csv",
+        ensemble_md="results/tables/fig5_ensemble.md",
     conda:
         "../envs/longrunout.yaml"
     log:

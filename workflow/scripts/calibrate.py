@@ -1,4 +1,4 @@
-"""Shim: steady cases -> rheology.json + mu(I) figure (analysis.science.figures.make_calibration)."""
+"""Shim: steady cases -> rheology.json, calibration tables and figure (analysis.science.figures.make_calibration)."""
 import sys; sys.path.insert(0, snakemake.scriptdir)  # noqa: E702,F821
 from _log import logged  # noqa: E402
 
@@ -7,4 +7,5 @@ from analysis.science.figures import make_calibration  # noqa: E402
 sm = snakemake  # noqa: F821
 with logged(sm):
     make_calibration(list(sm.input.com), list(sm.input.profiles), sm.output.rheology, sm.output.figure,
-                     sm.output.table)
+                     sm.output.table, in_fit=list(sm.params.in_fit), ensemble_csv=sm.output.ensemble,
+                     check_csv=sm.output.check_csv, check_md=sm.output.check_md)

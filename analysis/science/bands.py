@@ -1,0 +1,140 @@
+"""Confidence bands on theory curves from the covariance of calibrated parameters.
+
+``theory_band(fn, params, cov)`` propagates a Gaussian parameter uncertainty (the fitted
+covariance of mu0, beta, nu and, for the slip model, slip_length_d; see
+``analysis.science.models.Model``) to any function of those parameters, e.g. a v_COM(t)
+curve of the theory.  Every figure draws its theory curves with it.
+
+Two methods:
+
+* ``"linear"`` (default, deterministic, 2 p + 1 evaluations for p parameters): the Jacobian
+  J = d fn / d params by central finite differences (step ``rel_step`` x the parameter's
+  standard error), var(fn) = diag(J C J^T), band = central +- z sd with z the normal quantile
+  of ``level`` (z = 1 for level 0.6827).
+* ``"sample"``: ``n_samples`` draws from N(params, C) (seeded, reproducible); draws outside
+  the parameters' domain (``bounds``, e.g. mu0 > 0, beta > 0, 0 < nu < 1, slip >= 0) or for
+  which ``fn`` raises ValueError (e.g. theta below the sampled angle of repose) are rejected
+  and counted; band = the (1 - level)/2 and (1 + level)/2 quantiles of the accepted draws,
+  sd = their standard deviation.
+
+In both methods the band is widened, if needed, to contain the central curve fn(params):
+lo <= central <= hi everywhere.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+# Domain of the calibrated parameters (inclusive lower bound, exclusive upper bound).
+BOUNDS = {"mu0": (0.0, math.inf), "beta": (0.0, math.inf), "nu": (0.0, 1.0), "slip_length_d": (0.0, math.inf)}
+LEVEL_1SIGMA = 0.682689492
+
+
+@dataclass
+class Band:
+    """A theory curve with its confidence band (arrays of the shape fn returns)."""
+
+    central: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    sd: np.ndarray
+    level: float
+    method: str
+    n_ok: int
+    n_rejected: int
+
+    def as_dict(self) -> dict:
+        return {"central": self.central, "lo": self.lo, "hi": self.hi, "sd": self.sd, "level": self.level,
+                "method": self.method, "n_ok": self.n_ok, "n_rejected": self.n_rejected}
+
+
+def _vector(params, names):
+    if isinstance(params, dict):
+        names = list(params) if names is None else list(names)
+        return names, np.array([float(params[n]) for n in names])
+    if names is None:
+        raise ValueError("params given as a sequence: pass names too")
+    return list(names), np.asarray(params, float)
+
+
+def _inside(names, x, bounds) -> bool:
+    for n, v in zip(names, x):
+        lo, hi = bounds.get(n, (-math.inf, math.inf))
+        if not (lo <= v < hi) or not math.isfinite(v):
+            return False
+    return True
+
+
+def theory_band(fn, params, cov, names=None, method="linear", level=LEVEL_1SIGMA, n_samples=200, seed=0,
+                rel_step=0.5, bounds=None) -> Band:
+    """Band of ``fn(p)`` (p: dict name -> value) for parameters ~ N(params, cov).
+
+    fn : callable(dict) -> array-like (any shape, fixed), the theory evaluated at one parameter set.
+    params : dict name -> value (or a sequence with ``names``); cov : (p, p) covariance in that order.
+    method : "linear" | "sample" (module docstring); level : two-sided coverage (default 1 sigma).
+    Returns a Band (central = fn(params); lo <= central <= hi; sd the propagated standard deviation).
+    A zero covariance gives lo = hi = central.
+    """
+    names, x0 = _vector(params, names)
+    C = np.atleast_2d(np.asarray(cov, float))
+    if C.shape != (x0.size, x0.size):
+        raise ValueError(f"cov has shape {C.shape}, expected {(x0.size, x0.size)} for parameters {names}")
+    if not np.all(np.isfinite(C)):
+        raise ValueError(f"cov has non-finite entries: {C.tolist()}")
+    bounds = dict(BOUNDS, **(bounds or {}))
+
+    def call(x):
+        return np.asarray(fn(dict(zip(names, (float(v) for v in x)))), float)
+
+    central = call(x0)
+    if not 0 < level < 1:
+        raise ValueError(f"level must be in (0, 1), got {level}")
+    if method == "linear":
+        sd_p = np.sqrt(np.clip(np.diag(C), 0.0, None))
+        J = np.zeros(central.shape + (x0.size,))
+        for i in range(x0.size):
+            if sd_p[i] == 0:
+                continue
+            step = rel_step * sd_p[i]
+            lo_b = bounds.get(names[i], (-math.inf, math.inf))[0]
+            up = x0.copy()
+            dn = x0.copy()
+            up[i] += step
+            dn[i] -= step
+            if dn[i] <= lo_b:  # one-sided difference at the edge of the domain
+                J[..., i] = (call(up) - central) / step
+            else:
+                J[..., i] = (call(up) - call(dn)) / (2.0 * step)
+        var = np.einsum("...i,ij,...j->...", J, C, J)
+        sd = np.sqrt(np.clip(var, 0.0, None))
+        z = float(stats.norm.ppf(0.5 + 0.5 * level))
+        lo, hi = central - z * sd, central + z * sd
+        n_ok, n_rej = 2 * x0.size + 1, 0
+    elif method == "sample":
+        rng = np.random.default_rng(seed)
+        draws = rng.multivariate_normal(x0, C, size=int(n_samples), method="eigh")
+        vals, n_rej = [], 0
+        for x in draws:
+            if not _inside(names, x, bounds):
+                n_rej += 1
+                continue
+            try:
+                vals.append(call(x))
+            except ValueError:
+                n_rej += 1
+        if len(vals) < 2:
+            raise ValueError(f"theory_band: {n_rej} of {n_samples} parameter draws rejected; no band")
+        vals = np.stack(vals)
+        lo = np.quantile(vals, 0.5 - 0.5 * level, axis=0)
+        hi = np.quantile(vals, 0.5 + 0.5 * level, axis=0)
+        sd = np.std(vals, axis=0, ddof=1)
+        n_ok = len(vals)
+    else:
+        raise ValueError(f"method must be 'linear' or 'sample', got {method!r}")
+    lo = np.minimum(lo, central)
+    hi = np.maximum(hi, central)
+    return Band(central=central, lo=lo, hi=hi, sd=sd, level=float(level), method=method, n_ok=int(n_ok),
+                n_rejected=int(n_rej))

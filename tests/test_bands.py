@@ -1,0 +1,73 @@
+"""Confidence bands on theory curves (analysis.science.bands.theory_band, Model.band)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import theory
+from analysis.science.bands import theory_band
+from analysis.science.models import Model
+
+X = np.linspace(0.0, 0.2, 21)
+P = {"mu0": 0.26, "beta": 0.9}
+C = np.array([[1e-4, -3e-4], [-3e-4, 4e-3]])
+
+
+def line(p):
+    return p["mu0"] + p["beta"] * X
+
+
+@pytest.mark.parametrize("method", ["linear", "sample"])
+def test_band_contains_the_central_curve(method):
+    b = theory_band(line, P, C, method=method)
+    np.testing.assert_allclose(b.central, line(P))
+    assert np.all(b.lo <= b.central) and np.all(b.central <= b.hi)
+
+
+def test_linear_band_is_the_exact_propagation_for_a_linear_function():
+    b = theory_band(line, P, C, method="linear")
+    sd = np.sqrt(C[0, 0] + X**2 * C[1, 1] + 2 * X * C[0, 1])
+    np.testing.assert_allclose(b.sd, sd, rtol=1e-9)
+    np.testing.assert_allclose(b.hi - b.central, sd, rtol=1e-6)  # 1 sigma by default
+
+
+def test_sampled_band_agrees_with_the_linear_one():
+    lin = theory_band(line, P, C, method="linear")
+    smp = theory_band(line, P, C, method="sample", n_samples=4000, seed=3)
+    np.testing.assert_allclose(smp.sd, lin.sd, rtol=0.06)
+    np.testing.assert_allclose(smp.hi - smp.lo, 2 * lin.sd, rtol=0.08)
+
+
+@pytest.mark.parametrize("method", ["linear", "sample"])
+def test_band_widens_with_the_covariance(method):
+    narrow = theory_band(line, P, C, method=method, n_samples=2000)
+    wide = theory_band(line, P, 4 * C, method=method, n_samples=2000)
+    assert np.all(wide.hi - wide.lo >= narrow.hi - narrow.lo)
+    np.testing.assert_allclose(wide.sd, 2 * narrow.sd, rtol=1e-6 if method == "linear" else 1e-6)
+
+
+def test_zero_covariance_gives_no_width_and_bad_input_is_refused():
+    b = theory_band(line, P, np.zeros((2, 2)))
+    np.testing.assert_array_equal(b.lo, b.hi)
+    with pytest.raises(ValueError, match="shape"):
+        theory_band(line, P, np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="method"):
+        theory_band(line, P, C, method="bootstrap")
+
+
+def test_sampling_rejects_draws_outside_the_domain():
+    # slip length 0.05 +- 0.1: about 30 % of the draws would be negative
+    def f(p):
+        return np.array([p["slip_length_d"]])
+
+    b = theory_band(f, {"slip_length_d": 0.05}, [[0.01]], method="sample", n_samples=1000)
+    assert 200 < b.n_rejected < 400 and b.lo[0] >= 0.0
+
+
+def test_model_band_of_a_theory_curve():
+    m = Model("slip", {"mu0": 0.26, "beta": 0.9, "nu": 0.8, "slip_length_d": 2.0},
+              np.diag([1e-5, 1e-4, 1e-6, 0.01]))
+    t = np.linspace(0, 30, 31)
+    b = m.band(lambda rh: theory.com_velocity(t, 2.4, 0.1, 17.0, rh, 9.81, n_modes=1))
+    np.testing.assert_allclose(b.central, theory.com_velocity(t, 2.4, 0.1, 17.0, m.rheology(), 9.81))
+    assert b.sd[0] == 0.0 and np.all(b.sd[1:] > 0) and np.all(b.lo <= b.central)

@@ -1,0 +1,118 @@
+"""The science entry points (analysis.science.figures.make_*) on the synthetic fixture tree:
+every table has its columns, the calibration check passes on a law it can represent, Figure 4
+pools seeds."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pytest
+
+matplotlib.use("Agg")
+sys.path.insert(0, str(Path(__file__).resolve().parent / "fixtures"))
+
+from analysis.post import h5io  # noqa: E402
+from analysis.science import figures  # noqa: E402
+from make_fixtures import TRUE_SLIP_D, deceleration_case  # noqa: E402
+
+FIXTURES = Path(__file__).resolve().parent / "fixtures"
+
+
+def _csv(path):
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+@pytest.fixture(scope="module")
+def tree(tmp_path_factory):
+    root = tmp_path_factory.mktemp("science")
+    res = root / "results"
+    subprocess.run([sys.executable, str(FIXTURES / "make_fixtures.py"), str(res)], check=True, capture_output=True)
+    out = root / "out"
+    out.mkdir()
+    com, prof, flags = [], [], []
+    for scene in ("steady", "steady_holdout"):
+        for p in sorted((res / scene).glob("*")):
+            com.append(p / "com.h5")
+            prof.append(p / "profiles.h5")
+            flags.append(scene == "steady")
+    figures.make_calibration(com, prof, out / "rheology.json", out / "mu_of_I.png", out / "calibration_cases.csv",
+                             in_fit=flags, ensemble_csv=out / "calibration_ensemble.csv",
+                             check_csv=out / "calibration_check.csv", check_md=out / "calibration_check.md")
+    return res, out
+
+
+def test_rheology_json_and_calibration_check(tree):
+    res, out = tree
+    j = json.loads((out / "rheology.json").read_text())
+    assert j["default_model"] == "paper" and abs(j["models"]["slip"]["slip_length_d"] - TRUE_SLIP_D) < 0.05
+    assert j["check"]["fit_aim_met"] and j["check"]["holdout_aim_met"]
+    rows = _csv(out / "calibration_check.csv")
+    assert {"in_fit", "n_seeds", "v_com_dem_mean", "v_com_dem_sem", "v_model_slip", "v_model_paper", "err_slip",
+            "err_paper", "within_aim_slip"} <= set(rows[0])
+    assert [r["in_fit"] for r in rows] == ["yes"] * 4 + ["no"]
+    assert all(abs(float(r["err_slip"])) < 0.05 for r in rows)
+    md = (out / "calibration_check.md").read_text()
+    assert "Aim 1" in md and "Aim 2" in md and "2 sem" in md
+    ens = _csv(out / "calibration_ensemble.csv")
+    assert {"n_seeds", "I_mean_mean", "I_mean_sem", "I_mean_resolved", "u_app_mean", "u_app_sem"} <= set(ens[0])
+    assert (out / "mu_of_I.png").stat().st_size > 10_000
+
+
+def test_figure3_tables(tree):
+    res, out = tree
+    figures.make_figure3(sorted((res / "acceleration").glob("*/com.h5")), out / "rheology.json", out / "f3.png",
+                         out / "fig3_errors.csv", out / "fig3_errors.md", out / "fig3_ensemble.csv",
+                         out / "fig3_ensemble.md")
+    ens = _csv(out / "fig3_ensemble.csv")
+    assert {"h_d", "n_seeds", "v_inf_mean", "v_inf_sem", "T_fit_mean", "T_fit_sem", "v_inf_resolved",
+            "err_eq11_0_T_mean", "err_series_T_3T_mean", "err_slip_3T_end_mean"} <= set(ens[0])
+    assert [r["n_seeds"] for r in ens] == ["2", "2"]
+    by_h = {r["h_d"]: r for r in ens}
+    assert by_h["48"]["err_slip_3T_end_mean"] == "nan" and "empty (NaN)" in by_h["48"]["note"]
+    assert float(by_h["24"]["err_slip_3T_end_mean"]) < 0.02 < float(by_h["24"]["err_series_3T_end_mean"])
+    errs = _csv(out / "fig3_errors.csv")
+    assert len(errs) == 4 and {r["seed"] for r in errs} == {"1", "2"}
+    assert "relative mean absolute error" in (out / "fig3_errors.md").read_text()
+
+
+def test_figure5_tables(tree):
+    res, out = tree
+    figures.make_figure5(sorted((res / "runout").glob("*/com.h5")), out / "rheology.json", out / "f5.png",
+                         out / "fig5_runout.csv", out / "fig5_runout.md", out / "fig5_ensemble.csv",
+                         out / "fig5_ensemble.md")
+    rows = _csv(out / "fig5_runout.csv")
+    assert {r["dem_switch_source"] for r in rows} == {"attributes"}
+    assert {"v_exit_eq25_one_mode", "v_exit_eq25_plug", "ratio_vexit_eq25_one_mode", "ratio_vexit_eq25_plug",
+            "ratio_vpeak_eq25_plug", "eq18_sd"} <= set(rows[0])
+    ens = _csv(out / "fig5_ensemble.csv")
+    assert len(ens) == 2 and all(r["n_seeds"] == "2" for r in ens)
+    assert all(abs(float(r["ratio_dem_solver_L_flat_mean"]) - 1) < 0.01 for r in ens)
+
+
+def test_figure4_pools_seeds(tmp_path, tree):
+    _, out = tree
+    coms, profs = [], []
+    for seed, scale in ((1, 1.0), (2, 1.04)):
+        com, prof, attrs = deceleration_case(scale=scale, seed=seed)
+        base = tmp_path / f"s{seed}"
+        h5io.write_com(base / "com.h5", **com, attrs=attrs)
+        h5io.write_profiles(base / "profiles.h5", prof["y"], prof["time"], prof["vx"], prof["solid_fraction"],
+                            prof["count"], attrs)
+        coms.append(base / "com.h5")
+        profs.append(base / "profiles.h5")
+    rows = figures.make_figure4(coms, profs, out / "rheology.json", tmp_path / "f4.png", tmp_path / "f4.csv",
+                                tmp_path / "f4.md")
+    assert (tmp_path / "f4.png").stat().st_size > 10_000
+    assert all(r["n_seeds"] == 2 for r in rows)
+    # the seeds differ by 4 % in speed: the sem at the switch resolves it
+    r0 = rows[0]
+    assert r0["t_rel"] == pytest.approx(0.0) and r0["v_depth_mean_dem_sem"] > 0
+    assert r0["v_depth_mean_dem_mean"] == pytest.approx(r0["v_depth_mean_eq16"], rel=0.05)
+    assert math.isfinite(r0["v_depth_mean_solver"]) and np.isfinite(r0["v_depth_mean_eq16_sd"])
