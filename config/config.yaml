@@ -24,17 +24,18 @@ ranks: 1               # MPI ranks per LAMMPS run; -j2 then runs two cases at on
 
 scenes:
   acceleration:
-    description: "Figure 3: v_COM(t) on the slope for several thicknesses"
+    description: "Figure 3: v_COM(t) on the slope for several thicknesses, 3 seeds each"
     fidelity: fast
     stages: slope
     slope_stop: duration
-    duration_s: 80
+    duration_s: 100    # > 5 T of the model with slip at 48 d
     h_d: [24, 48]      # a 12 d layer does not flow at 17 deg (below its h_stop)
     theta: [17]
     width_d: [48]
+    seed: [1, 2, 3]
     outputs: {com_every_s: 0.1}
   deceleration:
-    description: "Figure 4: velocity profiles decaying on the flat plane"
+    description: "Figure 4: velocity profiles decaying on the flat plane (and the grains, from dumps)"
     fidelity: fast
     stages: slope+flat
     slope_stop: distance
@@ -43,7 +44,7 @@ scenes:
     theta: [20]
     H_com: [5]
     width_d: [48]
-    outputs: {com_every_s: 0.05, profiles_every_s: 0.25}
+    outputs: {com_every_s: 0.05, profiles_every_s: 0.25, dumps_every_s: 0.5}
   runout:
     description: "Figure 5: flat-plane distance against exit kinetic energy"
     fidelity: fast
@@ -56,15 +57,27 @@ scenes:
     width_d: [48]
     outputs: {com_every_s: 0.05}
   steady:
-    description: "Calibration of mu(I): steady flows at several angles"
+    description: "Calibration of mu(I) and of the basal slip: steady flows at two thicknesses and three angles"
     fidelity: fast
     stages: slope
     slope_stop: steady
     # steady: no trend of v_COM over a window of steady_min_T (default 5) acceleration
-    # times T (27.6 s at 24 d), drift below steady_tol (lammps_inputs/README.md)
+    # times T (28 s at 24 d, 78 s at 48 d), drift below steady_tol (lammps_inputs/README.md).
+    # Above ~22 deg a 24-48 d layer keeps accelerating for minutes (no steady state).
     steady_tol: 0.02
-    duration_s: 150
-    h_d: [24]
-    theta: [17, 18, 19, 20]
+    duration_s: 260
+    h_d: [24, 48]
+    theta: [17, 19, 21]
+    width_d: [48]
+    outputs: {com_every_s: 0.1, profiles_every_s: 0.1, profiles_average: window}
+  steady_holdout:
+    description: "A steady flow the calibration does not see (another thickness and angle): the check of the fit"
+    fidelity: fast
+    stages: slope
+    slope_stop: steady
+    steady_tol: 0.02
+    duration_s: 220
+    h_d: [36]
+    theta: [20]
     width_d: [48]
     outputs: {com_every_s: 0.1, profiles_every_s: 0.1, profiles_average: window}

@@ -1,7 +1,11 @@
-# The paper's own settings (Parez & Aharonov 2015, section 2.1): E = 1.31e10 Pa,
-# time step 0.1*d*sqrt(rho_p/E), periodic width 96 d, h = 12-96 d, theta = 17-25 deg.
-# Hours to days of CPU per case on a workstation: a cluster job
-# (snakemake --profile profiles/slurm --configfile config/paper.yaml).
+# The paper's experiments at the paper's sizes (Parez & Aharonov 2015, section 2.1 and
+# Figures 3-5): periodic width 96 d, h = 24-96 d, theta = 17-23 deg, seed ensembles.
+#   make paper                      # snakemake -j2 --configfile config/paper.yaml, timed
+#   snakemake -j2 --configfile config/paper.yaml config/exact_numerics.yaml
+#                                   # the same cases at the paper's own numerics (a cluster job)
+# Fidelity 'production' is the project's fast default (E as the paper, 40x its time
+# step, gran/hertz/history; bench/results/pareto.md); config/exact_numerics.yaml
+# redefines it as the paper's numerics (dt_factor 1, pair granular).
 material:
   d: 0.1
   poisson: 0.235
@@ -12,55 +16,101 @@ material:
   g: 9.81
 
 fidelities:
-  paper:
+  production:
     E: 1.31e10
-    dt_factor: 1
+    dt_factor: 40
+    pair_style: gran/hertz/history
     max_overlap_d: 0.05
 
-ranks: 2
+ranks: 1
 
 scenes:
   acceleration:
-    description: "Figure 3: h = 2.4-9.6 m at theta = 17 deg"
-    fidelity: paper
+    description: "Figure 3: h = 2.4-9.6 m at 17 deg, each followed until steady (>= 3 T window after the transient)"
+    fidelity: production
     stages: slope
-    slope_stop: duration
-    duration_s: 200
+    slope_stop: steady
+    steady_min_T: 3
+    steady_tol: 0.02
+    duration_s: 450
     h_d: [24, 48, 72, 96]
     theta: [17]
     width_d: [96]
-    outputs: {com_every_s: 0.1}
+    seed: [1, 2, 3]
+    outputs: {com_every_s: 0.2}
   deceleration:
-    description: "Figure 4: the thickest layer decelerating on the flat plane"
-    fidelity: paper
+    description: "Figure 4: the 96 d layer decelerating on the flat plane; dumps for the grain picture"
+    fidelity: production
     stages: slope+flat
     slope_stop: distance
-    duration_s: 300
+    duration_s: 200
     flat_max_s: 60
     h_d: [96]
     theta: [17]
-    H_com: [50]
+    H_com: [20]
     width_d: [96]
-    outputs: {com_every_s: 0.05, profiles_every_s: 0.5}
+    seed: [1, 2, 3]
+    outputs: {com_every_s: 0.05, profiles_every_s: 0.25, dumps_every_s: 1.0}
   runout:
-    description: "Figure 5: flat-plane distance against exit kinetic energy"
-    fidelity: paper
+    description: "Figure 5: flat-plane distance against exit kinetic energy (H_COM, theta, h); h/h_thr from ~0.5 to >= 10"
+    fidelity: production
     stages: slope+flat
     slope_stop: distance
-    duration_s: 300
+    duration_s: 200
     flat_max_s: 60
-    h_d: [24, 48, 96]
-    theta: [17, 19, 21]
-    H_com: [5, 20, 50]
+    h_d: [24, 96]
+    theta: [19, 23]
+    H_com: [0.5, 20]
     width_d: [96]
+    seed: [1, 2, 3, 4, 5]
+    outputs: {com_every_s: 0.05}
+  runout_d:
+    description: "Figure 5: the same, varying the grain size d"
+    fidelity: production
+    stages: slope+flat
+    slope_stop: distance
+    duration_s: 200
+    flat_max_s: 60
+    h_d: [24]
+    theta: [21]
+    H_com: [4]
+    d: [0.05, 0.2]
+    width_d: [96]
+    seed: [1, 2, 3, 4, 5]
+    outputs: {com_every_s: 0.05}
+  runout_g:
+    description: "Figure 5: the same, varying gravity g"
+    fidelity: production
+    stages: slope+flat
+    slope_stop: distance
+    duration_s: 200
+    flat_max_s: 60
+    h_d: [24]
+    theta: [21]
+    H_com: [4]
+    g: [4.905, 19.62]
+    width_d: [96]
+    seed: [1, 2, 3, 4, 5]
     outputs: {com_every_s: 0.05}
   steady:
-    description: "Calibration of mu(I): steady flows at several angles"
-    fidelity: paper
+    description: "Calibration of mu(I) and basal slip: 24, 48 and 96 d, 17-21 deg"
+    fidelity: production
     stages: slope
     slope_stop: steady
-    duration_s: 400      # the steady window is 5 T = 78 s at 48 d
-    h_d: [48]
-    theta: [17, 18, 19, 20, 21, 22]
-    width_d: [96]
+    steady_tol: 0.02
+    duration_s: 700
+    h_d: [24, 48, 96]
+    theta: [17, 19, 21]
+    width_d: [48]
+    outputs: {com_every_s: 0.1, profiles_every_s: 0.1, profiles_average: window}
+  steady_holdout:
+    description: "A steady flow the calibration does not see"
+    fidelity: production
+    stages: slope
+    slope_stop: steady
+    steady_tol: 0.02
+    duration_s: 400
+    h_d: [72]
+    theta: [18]
+    width_d: [48]
     outputs: {com_every_s: 0.1, profiles_every_s: 0.1, profiles_average: window}

@@ -4,7 +4,7 @@ Reads the per-atom dump a scene writes when it asks for ``outputs.dumps_every_s`
 (``results/<scene>/<case>/lammps/dump.lammpstrj``, columns ``id type x y z vx vy vz
 radius``) through MDAnalysis (:func:`analysis.dem.grains.open_dump`), and draws each
 grain as a disk of its own radius, coloured by its downslope velocity vx [m/s].
-The base row (type 2) is drawn grey.  Positions are in the periodic cell (wrapped),
+Base grains (type 2), when a dump holds them, are drawn grey.  Positions are in the periodic cell (wrapped),
 as LAMMPS writes them; heights are above the lower box edge.
 """
 from __future__ import annotations

@@ -99,7 +99,7 @@ def select_cases(cases) -> dict:
     scene named ``steady_holdout`` with profiles (measured and checked, not fitted);
     acceleration: Figure 3; deceleration: every seed of the thickest deceleration case with
     profiles (Figure 4; empty list if none); runout: every slope+flat case with H_com of the
-    runout and deceleration scenes (Figure 5).  Seeds are never split: a list holds every seed.
+    runout* and deceleration scenes (Figure 5).  Seeds are never split: a list holds every seed.
     """
     cases = list(cases)
     by = lambda scene: [c for c in cases if c.scene == scene]  # noqa: E731
@@ -110,7 +110,9 @@ def select_cases(cases) -> dict:
         "steady_holdout": [c for c in by("steady_holdout") if _has_profiles(c)],
         "acceleration": by("acceleration"),
         "deceleration": [c for c in dec if _ensemble_key(c) == _ensemble_key(top)] if top is not None else [],
-        "runout": [c for s in ("runout", "deceleration") for c in by(s) if c.has_flat and c.H_com is not None],
+        # every scene named runout* (e.g. runout_d, runout_g sweeping d and g) and the deceleration scene
+        "runout": [c for c in cases if (c.scene.startswith("runout") or c.scene == "deceleration")
+                   and c.has_flat and c.H_com is not None],
     }
 
 
@@ -133,11 +135,22 @@ def science_targets(sel: dict) -> list[str]:
     if sel["deceleration"]:
         out += ["results/figures/fig4_flat_profiles.png", "results/tables/fig4_ensemble.csv",
                 "results/tables/fig4_ensemble.md"]
+    out += [grain_picture_path(c) for c in grain_picture_cases(sel)]
     if sel["runout"]:
         out += ["results/figures/fig5_flat_distance.png", "results/tables/fig5_runout.csv",
                 "results/tables/fig5_runout.md", "results/tables/fig5_ensemble.csv",
                 "results/tables/fig5_ensemble.md"]
     return out
+
+
+def grain_picture_cases(sel: dict) -> list:
+    """The first seed of the Figure 4 case, when its scene writes per-atom dumps."""
+    dumped = [c for c in sel["deceleration"] if c.outputs.get("dumps_every_s") is not None]
+    return sorted(dumped, key=lambda c: c.seed)[:1]
+
+
+def grain_picture_path(case) -> str:
+    return f"results/figures/grains_{case.scene}_{case.name}.png"
 
 
 def provenance_of(cases) -> str:

@@ -94,3 +94,18 @@ rule fig5:
     localrule: True
     script:
         "../scripts/fig_flat_distance.py"
+
+
+rule grain_picture:
+    input:
+        raw="results/{scene}/{case}/lammps",
+        com="results/{scene}/{case}/com.h5",
+    output:
+        figure=report("results/figures/grains_{scene}_{case}.png", caption="../report/grains.rst", category="Grains"),
+    conda:
+        "../envs/longrunout.yaml"
+    log:
+        "logs/science/grains_{scene}_{case}.log",
+    localrule: True
+    script:
+        "../scripts/grain_picture.py"
