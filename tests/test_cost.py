@@ -1,8 +1,16 @@
-"""Run-time requests for SLURM, from the measured cost model."""
+"""analysis.dem.cost: the measured CPU model (bench/results/cost_model.json) and SLURM run-time requests."""
+import json
+import math
+from pathlib import Path
+
 import pytest
 
-from analysis.dem.cost import cpu_seconds, runtime_minutes
-from analysis.scenes import cases_from_config, load_config, validate_config
+from analysis.dem import cost
+from analysis.dem.contact import time_step
+from analysis.scenes import cases_from_config, validate_config
+
+PAPER_E = 1.31e10
+SCALING = Path(__file__).resolve().parent.parent / "bench" / "results" / "scaling.csv"
 
 
 def _case(**scene):
@@ -11,23 +19,101 @@ def _case(**scene):
     return cases_from_config(validate_config({"scenes": {"s": base}}))[0]
 
 
+# ----- predict_cpu_seconds ------------------------------------------------------------
+
+def test_cpu_prediction_scales():
+    base = cost.predict_cpu_seconds(24, 48, 10.0, PAPER_E, 1.0)
+    overhead = cost.CPU_OVERHEAD_S
+    assert cost.predict_cpu_seconds(24, 48, 20.0, PAPER_E, 1.0) - overhead == pytest.approx(2 * (base - overhead),
+                                                                                              rel=1e-4)
+    # 10x the step: 10x fewer steps, each no cheaper (neighbour-list rebuilds)
+    tenfold = cost.predict_cpu_seconds(24, 48, 10.0, PAPER_E, 10.0)
+    assert (base - overhead) / 10 <= tenfold - overhead < (base - overhead) / 5
+    # E / 100 with the same dt_factor is the same dt in seconds
+    assert cost.predict_cpu_seconds(24, 48, 10.0, PAPER_E / 100, 1.0) == pytest.approx(tenfold, rel=1e-6)
+    classic = cost.predict_cpu_seconds(24, 48, 10.0, PAPER_E, 1.0, pair_style="gran/hertz/history")
+    factor = cost.PAIR_STYLE_COST["gran/hertz/history"]
+    assert classic - overhead == pytest.approx(factor * (base - overhead), rel=1e-6)
+    assert cost.predict_cpu_seconds(48, 48, 10.0, PAPER_E, 1.0) > 1.9 * (base - overhead)
+
+
+def test_cpu_prediction_matches_the_measured_runs():
+    """Every flow run of bench/results/scaling.csv, predicted from its size and duration alone."""
+    import csv
+
+    rows = [r for r in csv.DictReader(open(SCALING)) if r["stage"] == "flow"]
+    assert rows
+    for r in rows:
+        predicted = cost.predict_cpu_seconds(float(r["h_d"]), float(r["width_d"]), float(r["sim_s"]), float(r["E"]),
+                                             float(r["dt_factor"]), pair_style=r["pair_style"])
+        assert predicted == pytest.approx(float(r["cpu_s"]), rel=0.35), (r["study"], r["fidelity"], r["h_d"])
+
+
+def test_settle_prediction_is_of_the_measured_order():
+    import csv
+
+    rows = [r for r in csv.DictReader(open(SCALING)) if r["stage"] == "settle"]
+    for r in rows:
+        predicted = cost.predict_settle_cpu_seconds(float(r["h_d"]), float(r["width_d"]), float(r["E"]),
+                                                    float(r["dt_factor"]), pair_style=r["pair_style"])
+        assert 0.4 < predicted / float(r["cpu_s"]) < 2.5, (r["fidelity"], r["h_d"], r["width_d"])
+
+
+def test_cpu_prediction_uses_the_one_time_step():
+    dt = time_step(40, PAPER_E, 0.1, 2500.0)
+    expected = ((cost.CPU_PER_ATOM_STEP + cost.CPU_PER_ATOM_STEP_PER_DT * dt) * cost.predicted_atoms(24, 48)
+                * math.ceil(10.0 / dt) + cost.CPU_OVERHEAD_S)
+    assert cost.predict_cpu_seconds(24, 48, 10.0, PAPER_E, 40) == pytest.approx(expected, rel=1e-3)
+
+
+def test_cpu_prediction_rejects_nonsense():
+    with pytest.raises(ValueError, match="duration_s"):
+        cost.predict_cpu_seconds(24, 48, -1.0, PAPER_E, 1.0)
+    with pytest.raises(ValueError, match="pair_style"):
+        cost.predict_cpu_seconds(24, 48, 1.0, PAPER_E, 1.0, pair_style="hooke")
+
+
+# ----- requests for a case ---------------------------------------------------------------
+
 def test_cost_grows_with_thickness_width_and_duration():
-    base = cpu_seconds(_case(), "flow")
-    assert cpu_seconds(_case(h_d=[48]), "flow") > 1.8 * base
-    assert cpu_seconds(_case(width_d=[96]), "flow") > 1.8 * base
-    assert cpu_seconds(_case(duration_s=60.0), "flow") == pytest.approx(2 * base, rel=0.05)
+    base = cost.cpu_seconds(_case(), "flow")
+    assert cost.cpu_seconds(_case(h_d=[48]), "flow") > 1.8 * base
+    assert cost.cpu_seconds(_case(width_d=[96]), "flow") > 1.8 * base
+    assert cost.cpu_seconds(_case(duration_s=60.0), "flow") == pytest.approx(2 * base, rel=0.05)
 
 
-def test_paper_case_is_hours_and_ranks_shorten_the_request():
-    paper = load_config("config/paper.yaml")
-    case = next(c for c in cases_from_config(paper) if c.scene == "acceleration" and c.h_d == 96)
-    one = runtime_minutes(case, "flow", ranks=1)
+def test_paper_numerics_case_is_hours_and_ranks_never_lengthen_the_request():
+    """A 96 d x 96 d layer for 200 s at the paper's numerics (dt_factor 1, granular): a cluster job."""
+    config = validate_config({"fidelities": {"paper": {"E": PAPER_E, "dt_factor": 1}},
+                              "scenes": {"s": {"h_d": [96], "theta": [17], "width_d": [96], "duration_s": 200.0,
+                                               "fidelity": "paper"}}})
+    case = cases_from_config(config)[0]
+    one = cost.runtime_minutes(case, "flow", ranks=1)
     assert one > 60  # a cluster job, as the paper's fidelity is
-    assert runtime_minutes(case, "flow", ranks=4) < one / 2
+    four = cost.runtime_minutes(case, "flow", ranks=4)
+    assert four <= one
+    if cost.MPI_EFFICIENCY is not None:  # measured by the suite's ranks study
+        assert four < one / 2
 
 
 def test_bad_stage_and_ranks():
     with pytest.raises(ValueError, match="stage"):
-        cpu_seconds(_case(), "fly")
+        cost.cpu_seconds(_case(), "fly")
     with pytest.raises(ValueError, match="ranks"):
-        runtime_minutes(_case(), "flow", ranks=0)
+        cost.runtime_minutes(_case(), "flow", ranks=0)
+
+
+# ----- the file it reads -------------------------------------------------------------------
+
+def test_missing_model_file_names_the_command(tmp_path):
+    with pytest.raises(FileNotFoundError, match="snakemake -s bench/Snakefile"):
+        cost.load_model(tmp_path / "cost_model.json")
+
+
+def test_incomplete_model_file_names_the_key(tmp_path):
+    model = json.loads(cost.MODEL_FILE.read_text())
+    del model["settle"]["s_per_d2"]
+    path = tmp_path / "cost_model.json"
+    path.write_text(json.dumps(model))
+    with pytest.raises(KeyError, match=r"settle.\['s_per_d2'\]|settle.s_per_d2"):
+        cost.load_model(path)

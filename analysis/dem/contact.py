@@ -94,8 +94,10 @@ Tangential -> ``tangential mindlin k_t x_gamma_t mu_s``
     ``xmu`` = μ_gg, ``dampflag`` 0.  No constant-restitution option exists there.
 
 Time steps
-    :meth:`ContactModel.paper_time_step` = :math:`0.1\,d\sqrt{\rho_p/E}` (paper, 4.37e-6 s for
-    d = 0.1 m); :meth:`ContactModel.rayleigh_time_step` = :math:`\pi r\sqrt{\rho_p/G}/(0.1631\nu+0.8766)`
+    :func:`time_step` = dt_factor :math:`\times\,0.1\,d\sqrt{\rho_p/E}` is the project's one
+    definition of the DEM step (paper: dt_factor 1, 4.37e-6 s for d = 0.1 m;
+    :meth:`ContactModel.paper_time_step` and :func:`analysis.dem.decks.time_step` call it);
+    :meth:`ContactModel.rayleigh_time_step` = :math:`\pi r\sqrt{\rho_p/G}/(0.1631\nu+0.8766)`
     with :math:`G = E/(2(1+\nu))` and r = d_min/2; :meth:`ContactModel.hertz_collision_time`
     is the analytic elastic Hertz duration of a head-on collision of two equal unit-depth
     disks: :math:`t_c = \frac45B(\frac25,\frac12)\,\xi_m/v`,
@@ -110,6 +112,15 @@ from typing import Any
 DAMPING_MODELS = ("viscoelastic", "coeff_restitution")
 TANGENTIAL_STIFFNESS = ("paper", "mindlin")
 PAIR_STYLES = ("granular", "gran/hertz/history")
+
+
+def time_step(dt_factor: float, E: float, d: float, rho_p: float) -> float:
+    """DEM time step [s] = dt_factor * 0.1 * d * sqrt(rho_p / E) (paper, section 2.1: dt_factor 1).
+
+    ``E`` [Pa], ``d`` mean grain diameter [m], ``rho_p`` [kg/m^3].  The only
+    definition of the step in the project: decks, cost model and benchmarks call it.
+    """
+    return dt_factor * 0.1 * d * math.sqrt(rho_p / E)
 
 
 def disk_mass(d: float, rho_p: float) -> float:
@@ -265,8 +276,8 @@ class ContactModel:
 
     # ---- time steps -----------------------------------------------------------------
     def paper_time_step(self, d_mean: float) -> float:
-        """Paper's step 0.1 · d · sqrt(ρ_p/E) [s]."""
-        return 0.1 * d_mean * math.sqrt(self.rho_p / self.E)
+        """Paper's step 0.1 · d · sqrt(ρ_p/E) [s]: :func:`time_step` with dt_factor 1."""
+        return time_step(1.0, self.E, d_mean, self.rho_p)
 
     def rayleigh_time_step(self, d_min: float) -> float:
         """Rayleigh-wave time π r sqrt(ρ_p/G)/(0.1631ν + 0.8766), r = d_min/2 [s].

@@ -2,7 +2,8 @@ r"""Two-grain restitution: LAMMPS measurement and the analytic viscoelastic pred
 
 :func:`measure_restitution` renders ``lammps_inputs/in.two_grain.lmp`` (which includes
 ``contact.lmp``) for two equal unit-depth disks approaching head-on at relative speed v,
-runs ``lmp`` in a temporary folder and returns :math:`e = -v_{\rm rel,after}/v_{\rm rel,before}`.
+runs it with the project's launcher (:func:`analysis.dem.launch.run_deck`, in a temporary
+folder) and returns :math:`e = -v_{\rm rel,after}/v_{\rm rel,before}`.
 
 Independent predictions for ``damping="viscoelastic"``:
 
@@ -17,15 +18,15 @@ from __future__ import annotations
 
 import math
 import re
-import subprocess
+import shutil
 import tempfile
 from pathlib import Path
 
 import numpy as np
 from jinja2 import Environment, FileSystemLoader, StrictUndefined
 
-from analysis.dem.contact import ContactModel, _beta, disk_mass
-from analysis.dem.lammps_runtime import lmp_executable
+from analysis.dem.contact import ContactModel, _beta, disk_mass, time_step
+from analysis.dem.launch import run_deck
 
 TEMPLATE_DIR = Path(__file__).resolve().parents[2] / "lammps_inputs"
 
@@ -55,7 +56,7 @@ def render_two_grain(contact: ContactModel, v_impact: float, d: float = 0.1,
         raise ValueError(f"v_impact must be > 0 m/s, got {v_impact!r}")
     if dt_factor <= 0.0:
         raise ValueError(f"dt_factor must be > 0, got {dt_factor!r}")
-    dt = dt_factor * contact.paper_time_step(d)
+    dt = time_step(dt_factor, contact.E, d, contact.rho_p)
     gap = 2.0 * v_impact * dt          # contact starts within ~2 steps
     t_c = contact.hertz_collision_time(v_impact, d)
     nsteps = int(math.ceil((gap / v_impact + 2.0 * t_c) / dt)) + 10
@@ -70,22 +71,22 @@ def run_two_grain(contact: ContactModel, v_impact: float, d: float = 0.1,
                   pair_style: str = "granular", d_mean: float | None = None) -> dict:
     """Run the two-grain deck; return velocities before/after, spins and the per-step trace."""
     deck = render_two_grain(contact, v_impact, d, dt_factor, v_tangential, pair_style, d_mean)
+    label = f"two-grain collision (v = {v_impact:g} m/s, {pair_style}, {contact.damping})"
     with tempfile.TemporaryDirectory(prefix="two_grain_") as tmp:
-        Path(tmp, "in.two_grain.lmp").write_text(deck)
-        proc = subprocess.run([lmp_executable(), "-in", "in.two_grain.lmp", "-nocite"],
-                              cwd=tmp, capture_output=True, text=True, timeout=600)
-        if proc.returncode != 0:
-            raise RuntimeError(f"lmp failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-2000:]}")
-        trace = np.loadtxt(Path(tmp, "two_grain.dat"), comments="#", ndmin=2)
-    before, after = _BEFORE.search(proc.stdout), _AFTER.search(proc.stdout)
+        # run_deck raises LammpsRunError (scratch folder removed) if LAMMPS fails
+        work, _info = run_deck(deck, "in.two_grain.lmp", {}, Path(tmp) / "two_grain", label=label)
+        log = (work / "log.lammps").read_text(errors="replace")
+        trace = np.loadtxt(work / "two_grain.dat", comments="#", ndmin=2)
+        shutil.rmtree(work, ignore_errors=True)
+    before, after = _BEFORE.search(log), _AFTER.search(log)
     if before is None or after is None:
-        raise RuntimeError(f"TWO_GRAIN lines missing from lmp output:\n{proc.stdout[-3000:]}")
+        raise RuntimeError(f"{label}: TWO_GRAIN lines missing from the LAMMPS log:\n{log[-3000:]}")
     vb, vtb = map(float, before.groups())
     va, vta, ov, w1, w2 = map(float, after.groups())
     if ov >= 0.0:
         raise RuntimeError(f"grains still in contact at the end of the run (overlap {ov:g} m)")
     touching = trace[:, 2] > 0.0
-    dt = dt_factor * contact.paper_time_step(d)
+    dt = time_step(dt_factor, contact.E, d, contact.rho_p)
     return {
         "vrel_before": vb, "vrel_after": va, "vt_before": vtb, "vt_after": vta,
         "omega_mean": w1, "omega_min": w2, "restitution": -va / vb,

@@ -1,20 +1,18 @@
 """Accuracy of the paper's one-mode approximations against the full series and the solver.
 
-Writes docs/theory_accuracy.md.   Run:  .venv/bin/python bench/theory_accuracy.py
+No LAMMPS: the analytic model of ``theory/`` only.  Writes docs/theory_accuracy.md
+(rule ``theory_accuracy`` of bench/rules/verification.smk).
 """
 import math
-import sys
 import time
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+import numpy as np
 
-import numpy as np  # noqa: E402
+import theory as th
 
-import theory as th  # noqa: E402
+from lrobench.tables import write_text
 
-CMD = ".venv/bin/python bench/theory_accuracy.py"
+CMD = ".venv/bin/snakemake -s bench/Snakefile --directory bench -j1 ../docs/theory_accuracy.md"
 
 
 def eq11_table():
@@ -106,14 +104,15 @@ def flat_convergence():
     return "\n".join(rows)
 
 
-def main():
+def theory_accuracy_doc(doc, log=None) -> None:
+    """Snakemake step: write the accuracy tables of the analytic theory to ``doc`` (Markdown)."""
     t0 = time.time()
     low = [(0.3, th_, h, 20.0) for th_ in (17.0, 20.0, 25.0) for h in (2.4, 4.8, 9.6)]
     sand = [(0.55, th_, h, 100.0) for th_ in (30.0, 35.0, 40.0) for h in (1.0, 10.0, 100.0)]
     k1 = th.kappa(1)[0]
-    doc = f"""# Accuracy of the analytic theory (`theory/`)
+    text = f"""# Accuracy of the analytic theory (`theory/`)
 
-Regenerate with `{CMD}` (run from the repository root; takes ~20 s on 2 cores).
+Regenerate with `{CMD}` (from the repository root; see bench/README.md for its cost).
 All numbers below are produced by that script; nothing is typed in by hand.
 
 Constants: kappa_1 = {k1:.10f} (first zero of J_-1/3), so the 0.98 of Eq. 20 is
@@ -186,10 +185,4 @@ A ratio of successive differences of 4 means second order (space and time refine
 
 (generated in {time.time() - t0:.0f} s)
 """
-    out = ROOT / "docs" / "theory_accuracy.md"
-    out.write_text(doc)
-    print(f"wrote {out}")
-
-
-if __name__ == "__main__":
-    main()
+    write_text(doc, text)

@@ -1,0 +1,1 @@
+"""The benchmark suite of longrunout (bench/README.md): config -> runs -> summaries -> docs."""

@@ -1,0 +1,1 @@
+"""Performance studies: cost, run time against error, stability, ranks, default run, theory speed."""

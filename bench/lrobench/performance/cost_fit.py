@@ -1,0 +1,155 @@
+"""What a LAMMPS run costs: every settle and flow run of the suite, and the fitted cost model.
+
+``scaling.csv``: one row per LAMMPS run of the performance studies (the scaling
+grid of thicknesses x widths, and the pareto runs, which vary the time step and
+the pair style from one packing).  ``cost_model.json``: the fit, read at import
+by :mod:`analysis.dem.cost`:
+
+    atoms     = per_d2 h_d W_d + per_d_width W_d
+    cpu_flow  = (c0 + c1 dt) atoms steps f_pair_style + overhead_s        [s, one core]
+    settle_s  = (s0 + s_per_d2 h_d^2) (E / E_ref)^E_exponent               [s of simulated time]
+
+The dt term is the neighbour-list rebuilds (grains cross the skin in fewer steps
+when dt is larger).  c0, c1, the pair-style factor and the overhead are fitted
+together by least squares on log(measured / predicted), the settle duration the
+same way, atoms by linear least squares.  :func:`fit` is deterministic, so a test can refit
+the tracked ``scaling.csv`` and compare with the tracked JSON.
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from lrobench.tables import machine, num, read_csv, write_csv, write_json
+
+COLUMNS = ["study", "stage", "fidelity", "packing_fidelity", "packing", "E", "dt_factor", "dt_s", "pair_style",
+           "h_d", "width_d", "seed", "atoms", "steps", "sim_s", "cpu_s", "loop_s", "wall_s", "max_overlap_d",
+           "date", "machine", "lammps"]
+SCALE = {"c0": 1e-7, "c1": 1e-4}  # typical sizes, so that the fitted numbers are of order one
+E_REF = 1.31e10  # [Pa] the paper's stiffness: the settle duration is written relative to it
+
+
+def run_rows(records) -> list[dict]:
+    """Rows of scaling.csv from run_group records: each packing's settle once, then each flow."""
+    rows, seen = [], set()
+    for path in records:
+        rec = json.loads(open(path).read())
+        s = rec["settle"]
+        if (s["fidelity"], s["packing"]) not in seen:
+            seen.add((s["fidelity"], s["packing"]))
+            rows.append({**s, "study": rec["study"], "packing_fidelity": s["fidelity"], "machine": machine(),
+                         "lammps": s["lammps_version"]})
+        for r in rec["flows"]:
+            rows.append({**r, "study": rec["study"], "packing_fidelity": s["fidelity"], "machine": machine(),
+                         "lammps": r["lammps_version"]})
+    return rows
+
+
+def _as_float(rows: list[dict], key: str) -> np.ndarray:
+    return np.array([num(r[key]) if isinstance(r[key], str) else float(r[key]) for r in rows])
+
+
+def fit(rows: list[dict], ranks_rows: list[dict] | None = None) -> dict:
+    """The cost model from scaling.csv rows (dicts of strings or numbers)."""
+    from scipy.optimize import least_squares
+
+    flow = [r for r in rows if r["stage"] == "flow"]
+    settle = [r for r in rows if r["stage"] == "settle"]
+    if len(flow) < 4:
+        raise ValueError(f"cost model: needs at least 4 flow runs, got {len(flow)}")
+    h, w, atoms = (_as_float(flow, k) for k in ("h_d", "width_d", "atoms"))
+    (per_d2, per_w), *_ = np.linalg.lstsq(np.column_stack([h * w, w]), atoms, rcond=None)
+
+    dt, steps, cpu = (_as_float(flow, k) for k in ("dt_s", "steps", "cpu_s"))
+    styles = sorted({r["pair_style"] for r in flow} - {"granular"})
+    is_style = {s: np.array([r["pair_style"] == s for r in flow]) for s in styles}
+    vary_dt = len(set(dt.round(12))) > 1
+
+    def predict(p, dt_, atoms_, steps_, masks):
+        c0, c1, overhead = p[0] * SCALE["c0"], (p[1] * SCALE["c1"] if vary_dt else 0.0), p[2]
+        factor = np.ones_like(dt_)
+        for i, s in enumerate(styles):
+            factor = np.where(masks[s], p[3 + i], factor)
+        return (c0 + c1 * dt_) * atoms_ * steps_ * factor + overhead
+
+    def residuals(p):
+        return np.log(predict(p, dt, atoms, steps, is_style) / cpu)
+
+    x0 = np.array([1.0, 1.0, 0.5] + [0.6] * len(styles))
+    lower = np.array([1e-3, 0.0, 0.0] + [0.05] * len(styles))
+    upper = np.array([1e3, 1e3, 30.0] + [5.0] * len(styles))
+    sol = least_squares(residuals, x0, bounds=(lower, upper), method="trf", xtol=1e-12, ftol=1e-12, gtol=1e-12)
+    p = sol.x
+    ratio_flow = cpu / predict(p, dt, atoms, steps, is_style)
+
+    out = {
+        "description": "CPU cost model of LAMMPS runs (analysis.dem.cost), fitted to results/scaling.csv "
+                       "by bench/lrobench/performance/cost_fit.py",
+        "atoms": {"per_d2": float(per_d2), "per_d_width": float(per_w)},
+        "flow": {"cpu_per_atom_step_s": float(p[0] * SCALE["c0"]),
+                 "cpu_per_atom_step_per_dt": float(p[1] * SCALE["c1"]) if vary_dt else 0.0,
+                 "overhead_s": float(p[2]),
+                 "pair_style_factor": {"granular": 1.0, **{s: float(p[3 + i]) for i, s in enumerate(styles)}}},
+        "quality": {"n_flow_runs": len(flow), "flow_measured_over_predicted": [float(ratio_flow.min()),
+                                                                                float(ratio_flow.max())],
+                    "dt_factors": sorted({float(num(r["dt_factor"]) if isinstance(r["dt_factor"], str)
+                                                else r["dt_factor"]) for r in flow}),
+                    "atoms_range": [int(atoms.min()), int(atoms.max())]},
+    }
+    if len(settle) >= 2:
+        hs, sim, Es = _as_float(settle, "h_d"), _as_float(settle, "sim_s"), _as_float(settle, "E")
+        vary_E = len(set(Es)) > 1
+
+        def settle_s(q, h_, E_):
+            return (q[0] + q[1] * 1e-3 * h_**2) * ((E_ / E_REF) ** q[2] if vary_E else 1.0)
+
+        fit_s = least_squares(lambda q: np.log(settle_s(q, hs, Es) / sim), np.array([1.0, 1.0, 0.0]),
+                              bounds=([1e-3, 0.0, -2.0], [100.0, 1e3, 2.0]), method="trf", xtol=1e-12,
+                              ftol=1e-12, gtol=1e-12)
+        s0, s2, s_exp = fit_s.x[0], fit_s.x[1] * 1e-3, (fit_s.x[2] if vary_E else 0.0)
+        ratio_sim = sim / settle_s(fit_s.x, hs, Es)
+        masks = {s: np.array([r["pair_style"] == s for r in settle]) for s in styles}
+        pred = predict(p, _as_float(settle, "dt_s"), _as_float(settle, "atoms"), _as_float(settle, "steps"), masks)
+        ratio_settle = _as_float(settle, "cpu_s") / pred
+        out["settle"] = {"s0": float(s0), "s_per_d2": float(s2), "E_ref": E_REF, "E_exponent": float(s_exp)}
+        out["quality"].update(n_settle_runs=len(settle),
+                              settle_measured_over_predicted=[float(ratio_settle.min()), float(ratio_settle.max())],
+                              settle_sim_s_range=[float(sim.min()), float(sim.max())],
+                              settle_duration_measured_over_predicted=[float(ratio_sim.min()),
+                                                                       float(ratio_sim.max())])
+    else:
+        raise ValueError(f"cost model: needs at least 2 settle runs, got {len(settle)}")
+    out["mpi_efficiency"] = None
+    out["mpi_source"] = "not measured: the ranks study did not run (skipped, e.g. by bench/config/one_process.yaml)"
+    if ranks_rows:
+        one = next(r for r in ranks_rows if int(r["ranks"]) == 1 and int(r["jobs"]) == 1)
+        two = next(r for r in ranks_rows if int(r["ranks"]) == 2)
+        speedup = num(one["wall_s"]) / num(two["wall_s"])
+        out["mpi_efficiency"] = speedup / 2.0
+        out["mpi_source"] = f"results/ranks.csv: 2 ranks ran {speedup:.2f}x faster than 1 (wall time)"
+    dates = sorted(str(r["date"]) for r in rows)
+    out["measured"] = {"first": dates[0], "last": dates[-1], "machine": str(rows[0]["machine"]),
+                       "lammps": str(rows[0]["lammps"])}
+    return out
+
+
+def scaling_csv(records, csv, log=None) -> None:
+    """Snakemake step: scaling.csv from the run records of the scaling and pareto studies."""
+    write_csv(csv, run_rows(records), COLUMNS)
+
+
+def cost_model_json(csv, json, ranks=None, log=None) -> None:
+    """Snakemake step: fit scaling.csv (and ranks.csv when measured) into cost_model.json."""
+    ranks_rows = read_csv(ranks) if ranks else None
+    model = fit(read_csv(csv), ranks_rows)
+    model["command"] = ".venv/bin/snakemake -s bench/Snakefile --directory bench -j1 results/cost_model.json"
+    write_json(json, model)
+
+
+def predicted_cpu_s(model: dict, row: dict) -> float:
+    """CPU [s] the model predicts for one scaling.csv row (its own atoms and steps)."""
+    f = model["flow"]
+    factor = f["pair_style_factor"][row["pair_style"]]
+    per = (f["cpu_per_atom_step_s"] + f["cpu_per_atom_step_per_dt"] * num(row["dt_s"])) * factor
+    return per * num(row["atoms"]) * num(row["steps"]) + f["overhead_s"]

@@ -1,0 +1,78 @@
+"""The default run end to end: what `make run` does, timed (wall, LAMMPS, overheads, savings).
+
+Runs ``snakemake -j<cores>`` of a project config in a fresh folder and writes
+``default_run.json``:
+
+  wall_s            wall time of the whole snakemake run
+  lammps_loop_s     sum of LAMMPS "Loop time" over every run (from the run records)
+  postprocess_s     sum of the com_series/depth_profiles/dump_profiles rule times
+  overhead          wall_s / (lammps_loop_s / cores) - 1
+  postprocess_frac  postprocess_s / lammps_loop_s
+  fraction_of_bound steps run / the stage's upper bound, by slope_stop (min, max)
+  savings           CPU seconds not spent thanks to early stops and shared packings,
+                    priced at each run's own measured cost per step
+"""
+from __future__ import annotations
+
+import csv as csvlib
+import json as jsonlib
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from analysis.dem.decks import steps, time_step
+from analysis.scenes import cases_from_config, load_config
+
+from lrobench.tables import lammps_version, machine, now_utc, write_json
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def _bench_seconds(path: Path) -> float:
+    with open(path) as fh:
+        return float(next(csvlib.DictReader(fh, delimiter="\t"))["s"])
+
+
+def default_run_json(configfile, cost_model, stability_map, json, cores: int, log) -> None:
+    """Snakemake step: run the project workflow on ``configfile`` and summarise it in ``json``.
+
+    ``cost_model`` and ``stability_map`` are inputs only so that the suite makes them
+    first: the project reads the tracked copies in bench/results/ at import.
+    """
+    work = Path(json).parent.parent / "work" / "default_run"
+    if work.exists():
+        shutil.rmtree(work)
+    work.mkdir(parents=True)
+    snakemake = Path(sys.executable).with_name("snakemake")
+    config_path = Path(configfile).resolve()
+    t0 = time.monotonic()
+    with open(log, "w") as stream:
+        subprocess.run([str(snakemake), "-s", str(ROOT / "Snakefile"), "--directory", str(work), "--configfile",
+                        str(config_path), f"-j{cores}", "-q"], check=True, stdout=stream, stderr=subprocess.STDOUT)
+    wall = time.monotonic() - t0
+    runs = {p: jsonlib.loads(p.read_text()) for p in work.glob("results/*/*/lammps/run.json")}
+    layers = [jsonlib.loads(p.read_text()) for p in work.glob("results/packings/*/*/layer.json")]
+    loop = sum(r["loop_s"] for r in runs.values()) + sum(r["loop_s"] for r in layers)
+    post = sum(_bench_seconds(p) for name in ("com_series", "depth_profiles", "dump_profiles")
+               for p in work.glob(f"benchmarks/**/{name}.tsv"))
+    cases = {(c.scene, c.name): c for c in cases_from_config(load_config(config_path))}
+    early, fractions = 0.0, {}
+    for path, run in runs.items():
+        case = cases[(path.parts[-4], path.parts[-3])]
+        dt = time_step(case.material, case.numerics)
+        bound = steps(case.duration_s, dt) + (steps(case.flat_max_s, dt) if case.has_flat else 0)
+        early += max(0, bound - run["steps"]) * run["loop_s"] / run["steps"]
+        # what analysis.dem.cost.EXPECTED_FRACTION guesses, measured
+        fractions.setdefault(case.slope_stop, []).append(run["steps"] / bound)
+    settle_mean = sum(r["loop_s"] for r in layers) / max(1, len(layers))
+    write_json(json, {
+        "date": now_utc(), "machine": machine(), "lammps": lammps_version(), "config": str(configfile),
+        "cores": cores, "cases": len(runs), "packings": len(layers), "wall_s": wall, "lammps_loop_s": loop,
+        "postprocess_s": post, "overhead": wall / (loop / cores) - 1, "postprocess_frac": post / loop,
+        "fraction_of_bound": {stop: [min(f), max(f)] for stop, f in fractions.items()},
+        "savings": {"early_stops_s": early, "shared_packings_s": (len(runs) - len(layers)) * settle_mean,
+                    "note": "CPU seconds not spent: steps not run below each stage's upper bound, and settles "
+                            "not repeated per case; priced at each run's own measured cost per step"},
+    })

@@ -1,0 +1,1 @@
+"""Verification studies: restitution, pair-style equivalence, accuracy of the analytic theory."""

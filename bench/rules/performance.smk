@@ -1,0 +1,167 @@
+# Performance studies: what a run costs, what cheaper numerics cost in accuracy,
+# where the integration breaks.  Verification studies: rules/verification.smk.
+
+
+if "pareto" in STUDIES:
+
+    rule pareto:
+        input:
+            records=group_records("pareto"),
+        output:
+            runs_csv="results/pareto_runs.csv",
+            csv="results/pareto.csv",
+            md="results/pareto.md",
+            png="results/pareto.png",
+        params:
+            step="lrobench.performance.pareto:pareto_tables",
+            kwargs={k: STUDIES["pareto"][k] for k in ("reference", "fidelities", "default", "tolerance")},
+        log:
+            "work/logs/pareto.log",
+        localrule: True
+        conda:
+            CONDA_ENV
+        script:
+            STEP
+
+
+if "scaling" in STUDIES:
+
+    rule scaling:
+        input:
+            # the pareto runs vary the time step and the pair style from one packing
+            records=group_records("scaling") + group_records("pareto"),
+        output:
+            csv="results/scaling.csv",
+        params:
+            step="lrobench.performance.cost_fit:scaling_csv",
+        log:
+            "work/logs/scaling.log",
+        localrule: True
+        conda:
+            CONDA_ENV
+        script:
+            STEP
+
+    rule cost_model:
+        input:
+            csv="results/scaling.csv",
+            **({"ranks": "results/ranks.csv"} if "ranks" in STUDIES else {}),
+        output:
+            json="results/cost_model.json",
+        params:
+            step="lrobench.performance.cost_fit:cost_model_json",
+        log:
+            "work/logs/cost_model.log",
+        localrule: True
+        conda:
+            CONDA_ENV
+        script:
+            STEP
+
+
+if "stability" in STUDIES:
+
+    rule stability_run:
+        output:
+            record="work/stability/{fidelity}/{packing}.json",
+        params:
+            step="lrobench.performance.stability:stability_run",
+            kwargs=lambda wc: {"case": stability_case(wc)},
+        log:
+            "work/logs/stability/{fidelity}/{packing}.log",
+        conda:
+            CONDA_ENV
+        script:
+            STEP
+
+    rule stability_tables:
+        input:
+            records=[f"work/stability/{fid}/{packing}.json" for fid, packing in SUITE.stability_runs],
+        output:
+            csv="results/stability.csv",
+            boundary_csv="results/stability_boundary.csv",
+        params:
+            step="lrobench.performance.stability:stability_tables",
+            kwargs={"overlap_limit_d": STUDIES["stability"]["overlap_limit_d"], "material": MATERIAL},
+        log:
+            "work/logs/stability_tables.log",
+        localrule: True
+        conda:
+            CONDA_ENV
+        script:
+            STEP
+
+    rule stability_map:
+        input:
+            csv="results/stability.csv",
+            # every scaling run adds a point to the overlap fit
+            **({"scaling": "results/scaling.csv"} if "scaling" in STUDIES else {}),
+        output:
+            json="results/stability_map.json",
+            png="results/stability.png",
+        params:
+            step="lrobench.performance.stability:stability_map_json",
+            kwargs={"earlier": STUDIES["stability"].get("earlier"), "material": MATERIAL,
+                    "overlap_limit_d": STUDIES["stability"]["overlap_limit_d"]},
+        log:
+            "work/logs/stability_map.log",
+        localrule: True
+        conda:
+            CONDA_ENV
+        script:
+            STEP
+
+
+if "ranks" in STUDIES:
+
+    rule ranks:
+        input:
+            packing=f"work/packings/{SUITE.ranks_case.fidelity}/{SUITE.ranks_case.packing}/settled.restart",
+        output:
+            csv="results/ranks.csv",
+        params:
+            step="lrobench.performance.ranks:ranks_csv",
+            kwargs={"case": SUITE.ranks_case},
+        threads: 2  # two LAMMPS processes at once
+        log:
+            "work/logs/ranks.log",
+        conda:
+            CONDA_ENV
+        script:
+            STEP
+
+
+if "theory_speed" in STUDIES:
+
+    rule theory_speed:
+        output:
+            csv="results/theory_speed.csv",
+        params:
+            step="lrobench.performance.theory_speed:theory_speed_csv",
+            kwargs=STUDIES["theory_speed"],
+        log:
+            "work/logs/theory_speed.log",
+        conda:
+            CONDA_ENV
+        script:
+            STEP
+
+
+if "default_run" in STUDIES:
+
+    rule default_run:
+        input:
+            cost_model="results/cost_model.json",
+            stability_map="results/stability_map.json",
+        output:
+            json="results/default_run.json",
+        params:
+            step="lrobench.performance.default_run:default_run_json",
+            kwargs={"configfile": STUDIES["default_run"]["configfile"], "cores": STUDIES["default_run"]["cores"]},
+        threads: STUDIES["default_run"]["cores"]
+        log:
+            "work/logs/default_run.log",
+        conda:
+            CONDA_ENV
+        script:
+            STEP

@@ -1,0 +1,40 @@
+# LAMMPS runs of the suite, through analysis.dem.simulate (the project's run path):
+# one settled packing per (fidelity, packing), then every flow of a study that
+# starts from it, in one job (common random numbers across fidelities).
+
+
+wildcard_constraints:
+    fidelity=r"[A-Za-z0-9_.-]+",
+    packing=r"h[0-9.]+_w[0-9.]+_s[0-9]+",
+    study=r"[a-z_]+",
+
+
+rule settle:
+    output:
+        restart="work/packings/{fidelity}/{packing}/settled.restart",
+        record="work/packings/{fidelity}/{packing}/settle.json",
+    params:
+        step="lrobench.runs:settle",
+        kwargs=lambda wc: {"case": packing_case(wc)},
+    log:
+        "work/logs/packings/{fidelity}/{packing}/settle.log",
+    conda:
+        CONDA_ENV
+    script:
+        STEP
+
+
+rule run_group:
+    input:
+        packing="work/packings/{fidelity}/{packing}/settled.restart",
+    output:
+        record="work/runs/{study}/{fidelity}/{packing}.json",
+    params:
+        step="lrobench.runs:run_group",
+        kwargs=lambda wc: {"group": flow_group(wc)},
+    log:
+        "work/logs/runs/{study}/{fidelity}/{packing}.log",
+    conda:
+        CONDA_ENV
+    script:
+        STEP

@@ -1,0 +1,102 @@
+"""The benchmark suite end to end on its tiny config (bench/config/tiny.yaml), in a temporary folder.
+
+Every study that can run on one core runs: restitution, pair styles, the Pareto
+comparison from shared packings, the scaling runs and the cost fit, a stability
+cell that blows up and one that does not, the theory timing, and the generated
+performance document.  About 30 s (one LAMMPS process at a time).
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+BENCH = ROOT / "bench"
+SNAKEMAKE = Path(sys.executable).with_name("snakemake")
+sys.path.insert(0, str(BENCH))
+
+from lrobench.suite import Suite  # noqa: E402
+from lrobench.tables import num, read_csv  # noqa: E402
+
+pytestmark = pytest.mark.lammps
+
+TINY = BENCH / "config" / "tiny.yaml"
+
+
+def _snakemake(workdir: Path, *args: str) -> subprocess.CompletedProcess:
+    cmd = [str(SNAKEMAKE), "-s", str(BENCH / "Snakefile"), "--directory", str(workdir), "--configfile", str(TINY),
+           "-j1", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, env={**os.environ, "PYTHONUNBUFFERED": "1"})
+
+
+@pytest.fixture(scope="module")
+def tiny_suite(tmp_path_factory) -> Path:
+    work = tmp_path_factory.mktemp("bench_tiny")
+    proc = _snakemake(work)
+    assert proc.returncode == 0, f"bench suite failed:\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}"
+    return work
+
+
+def test_every_summary_and_the_doc_are_written(tiny_suite):
+    suite = Suite(yaml.safe_load(TINY.read_text()))
+    for path in suite.targets():
+        assert (tiny_suite / path).stat().st_size > 0, path
+    doc = (tiny_suite / "docs" / "performance.md").read_text()
+    for section in ("Run time against error", "What a run costs", "Numerical stability", "Commands"):
+        assert section in doc
+
+
+def test_a_second_run_has_nothing_to_do(tiny_suite):
+    proc = _snakemake(tiny_suite, "-n")
+    assert proc.returncode == 0
+    assert "Nothing to be done" in proc.stdout + proc.stderr
+
+
+def test_pareto_runs_are_paired_from_one_packing(tiny_suite):
+    runs = read_csv(tiny_suite / "results" / "pareto_runs.csv")
+    ref = [r for r in runs if r["fidelity"] == "ref"]
+    assert {r["seed"] for r in ref} == {"1", "2"}
+    for r in ref:
+        assert num(r["dv_end"]) == 0.0 and num(r["rel_l2"]) == 0.0
+    for r in runs:
+        assert num(r["cpu_s"]) > 0 and num(r["steps"]) > 0
+    # the records show every flow of a seed started from the reference's packing
+    for rec in (tiny_suite / "work" / "runs" / "pareto" / "ref").glob("*.json"):
+        data = json.loads(rec.read_text())
+        assert {f["packing"] for f in data["flows"]} == {data["settle"]["packing"]}
+        assert data["settle"]["fidelity"] == "ref"
+
+
+def test_fitted_files_load_in_the_project(tiny_suite):
+    from analysis.dem import cost, stability
+
+    model = cost.load_model(tiny_suite / "results" / "cost_model.json")
+    assert model["flow"]["cpu_per_atom_step_s"] > 0
+    smap = stability.load_map(tiny_suite / "results" / "stability_map.json")
+    sources = {c["source"] for c in smap["cells"]}
+    assert sources == {"re-measured", "earlier"}  # one re-scanned cell, one kept from the made-up earlier scan
+
+
+def test_stability_runs_record_a_blowup_without_failing(tiny_suite):
+    rows = {num(r["dt_factor"]): r for r in read_csv(tiny_suite / "results" / "stability.csv")}
+    assert rows[20.0]["stable"] == "True"
+    assert rows[500.0]["lost_atoms"] == "True" and rows[500.0]["verdict"].startswith("unstable")
+    boundary = read_csv(tiny_suite / "results" / "stability_boundary.csv")
+    assert num(boundary[0]["largest_stable_dt_factor"]) == 20 and num(boundary[0]["smallest_unstable_dt_factor"]) == 500
+
+
+def test_bad_bench_config_is_refused_naming_the_key(tmp_path):
+    config = yaml.safe_load(TINY.read_text())
+    config["bench"]["studies"]["pareto"]["fidelities"] = ["nonexistent"]
+    with pytest.raises(ValueError, match=r"bench.studies.pareto: fidelity 'nonexistent'"):
+        Suite(config)
+    config = yaml.safe_load(TINY.read_text())
+    config["bench"]["skip"] = ["no_such_study"]
+    with pytest.raises(ValueError, match=r"bench.skip"):
+        Suite(config)
