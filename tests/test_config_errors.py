@@ -140,7 +140,7 @@ def test_snakemake_checks_the_stability_of_every_swept_grain_size(tmp_path):
     path.write_text(yaml.safe_dump(config))
     proc = run_snakemake(tmp_path, "--configfile", str(path), "-n", check=False)
     assert proc.returncode != 0
-    assert "scenes.s (fidelity 'f', h_d = 24)" in proc.stdout + proc.stderr and "too soft" in proc.stdout + proc.stderr
+    assert "scenes.s (fidelity 'f', h_d = 24, d = 0.5)" in proc.stdout + proc.stderr and "too soft" in proc.stdout + proc.stderr
     config["scenes"]["s"]["d"] = [0.05]
     path.write_text(yaml.safe_dump(config))
     run_snakemake(tmp_path, "--configfile", str(path), "-n")

@@ -129,3 +129,13 @@ def test_unstable_config_is_refused_naming_the_scene():
     config["allow_unstable"] = True
     with pytest.warns(UserWarning, match="allow_unstable"):
         st.validate_config(config)
+
+
+def test_stronger_gravity_loads_the_layer_like_a_thicker_one():
+    """The stable map is a function of rho_p g h / E: doubling g is doubling h."""
+    E = 1.31e9
+    assert st.max_stable_dt_factor(E, 24, g=2 * 9.81) == st.max_stable_dt_factor(E, 48)
+    assert st.predicted_max_overlap_d(E, 24, g=2 * 9.81) == pytest.approx(st.predicted_max_overlap_d(E, 48))
+    heavy = st.check_numerics(E, 30, 24, 0.05, g=4 * 9.81)
+    assert heavy and [m.replace("h = 24 d", "h = 96 d") for m in heavy] == st.check_numerics(E, 30, 96, 0.05)
+    assert st.check_numerics(E, 30, 24, 0.05) != heavy

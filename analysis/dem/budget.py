@@ -13,8 +13,8 @@ from __future__ import annotations
 import sys
 import warnings
 
-from analysis.dem.cost import cpu_seconds
-from analysis.dem.stability import paper_time_step, predicted_atoms
+from analysis.dem.contact import time_step
+from analysis.dem.cost import cpu_seconds, predicted_atoms
 from analysis.scenes import Case, ConfigError, cases_from_config
 
 # 30 CPU-days: the paper's own fidelity (config/paper.yaml) needs at most ~1.1
@@ -26,7 +26,7 @@ DAY_S = 86400.0
 def describe_cost(case: Case) -> str:
     """The predicted CPU time of a case's flow stage and the keys that drive it, in words."""
     num, mat = case.numerics, case.material
-    dt = num["dt_factor"] * paper_time_step(num["E"], mat["d"], mat["rho_p"])
+    dt = time_step(num["dt_factor"], num["E"], mat["d"], mat["rho_p"])
     span = case.duration_s + (case.flat_max_s if case.has_flat else 0.0)
     span_keys = "duration_s + flat_max_s" if case.has_flat else "duration_s"
     days = cpu_seconds(case, "flow") / DAY_S

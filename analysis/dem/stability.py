@@ -85,13 +85,13 @@ def _boundary_points() -> list[tuple[float, float]]:
     return out
 
 
-def max_stable_dt_factor(E: float, h_d: float, d: float = 0.1, rho_p: float = 2500.0) -> float:
+def max_stable_dt_factor(E: float, h_d: float, d: float = 0.1, rho_p: float = 2500.0, g: float = G) -> float:
     """Largest dt_factor inside the measured stable region for stiffness E and thickness h_d.
 
     Log-log interpolation in the load between cells, never extrapolated upwards
     (below the smallest measured load it stays at the value measured there).
     """
-    pi = load(E, h_d, d, rho_p)
+    pi = load(E, h_d, d, rho_p, g)
     pts = _boundary_points()
     if pi <= pts[0][0]:
         return float(pts[0][1])
@@ -112,26 +112,26 @@ def max_stable_dt_factor(E: float, h_d: float, d: float = 0.1, rho_p: float = 25
     raise AssertionError("unreachable")
 
 
-def predicted_max_overlap_d(E: float, h_d: float, d: float = 0.1, rho_p: float = 2500.0,
+def predicted_max_overlap_d(E: float, h_d: float, d: float = 0.1, rho_p: float = 2500.0, g: float = G,
                             bound: str = "typical") -> float:
     """Largest grain overlap [d] of a run (settling + flow) at a stable time step.
 
     ``bound="typical"``: the fit through the measurements; ``"envelope"``: above all of them.
     """
     a = {"typical": OVERLAP_A_TYPICAL, "envelope": OVERLAP_A}[bound]
-    return a * (load(E, h_d, d, rho_p) / PI_REF) ** OVERLAP_EXPONENT
+    return a * (load(E, h_d, d, rho_p, g) / PI_REF) ** OVERLAP_EXPONENT
 
 
-def min_E_for_overlap(h_d: float, max_overlap_d: float, d: float = 0.1, rho_p: float = 2500.0,
+def min_E_for_overlap(h_d: float, max_overlap_d: float, d: float = 0.1, rho_p: float = 2500.0, g: float = G,
                       bound: str = "typical") -> float:
     """Softest E [Pa] whose predicted largest overlap stays below ``max_overlap_d``."""
     a = {"typical": OVERLAP_A_TYPICAL, "envelope": OVERLAP_A}[bound]
     pi_max = PI_REF * (max_overlap_d / a) ** (1.0 / OVERLAP_EXPONENT)
-    return rho_p * G * h_d * d / pi_max
+    return rho_p * g * h_d * d / pi_max
 
 
 def check_numerics(E: float, dt_factor: float, h_d: float, max_overlap_d: float, d: float = 0.1,
-                   rho_p: float = 2500.0) -> list[str]:
+                   rho_p: float = 2500.0, g: float = G) -> list[str]:
     """Problems of a numerical setting, in words naming the offending values (empty = fine).
 
     ``max_overlap_d`` is the fidelity's overlap limit: a setting whose predicted
@@ -145,24 +145,24 @@ def check_numerics(E: float, dt_factor: float, h_d: float, max_overlap_d: float,
         return problems
     (E_soft, h_soft) = max(STABILITY_MAP, key=lambda key: load(*key))
     pi_max = load(E_soft, h_soft)
-    if load(E, h_d, d, rho_p) > pi_max * 1.0001:
+    if load(E, h_d, d, rho_p, g) > pi_max * 1.0001:
         problems.append(
             f"E = {E:.3g} Pa with h = {h_d:g} d is outside the measured stability map (load rho_p g h / E = "
-            f"{load(E, h_d, d, rho_p):.3g} > {pi_max:.3g}, i.e. softer than {E_soft:.3g} Pa at {h_soft:g} d); raise E")
-    dt_max = max_stable_dt_factor(E, h_d, d, rho_p)
+            f"{load(E, h_d, d, rho_p, g):.3g} > {pi_max:.3g}, i.e. softer than {E_soft:.3g} Pa at {h_soft:g} d); raise E")
+    dt_max = max_stable_dt_factor(E, h_d, d, rho_p, g)
     if dt_factor > dt_max:
         problems.append(
             f"dt_factor = {dt_factor:g} exceeds the largest stable time step measured for E = {E:.3g} Pa and "
             f"h = {h_d:g} d (dt_factor <= {dt_max:.3g}; beyond it grains are lost, energy grows or the "
             f"layer does not settle: see bench/results/stability_map.json); lower dt_factor"
         )
-    overlap = predicted_max_overlap_d(E, h_d, d, rho_p)
+    overlap = predicted_max_overlap_d(E, h_d, d, rho_p, g=g)
     if overlap > max_overlap_d:
         problems.append(
             f"E = {E:.3g} Pa is too soft for an h = {h_d:g} d layer: the largest grain overlap is expected "
             f"to reach {overlap:.3f} d > max_overlap_d = {max_overlap_d:g}; raise E to at least "
-            f"{min_E_for_overlap(h_d, max_overlap_d, d, rho_p):.3g} Pa (safe: "
-            f"{min_E_for_overlap(h_d, max_overlap_d, d, rho_p, bound='envelope'):.3g} Pa) or thin the layer"
+            f"{min_E_for_overlap(h_d, max_overlap_d, d, rho_p, g=g):.3g} Pa (safe: "
+            f"{min_E_for_overlap(h_d, max_overlap_d, d, rho_p, g=g, bound='envelope'):.3g} Pa) or thin the layer"
         )
     return problems
 
@@ -179,14 +179,17 @@ def check_cases(config: dict, cases) -> list[str]:
     problems: list[str] = []
     seen = set()
     for case in cases:
-        key = (case.scene, case.fidelity, case.h_d)
+        # the load rho_p g h / E decides stability: d and g are swept per scene like h
+        key = (case.scene, case.fidelity, case.h_d, case.material["d"], case.material["g"])
         if key in seen:
             continue
         seen.add(key)
         num = case.numerics
         for text in check_numerics(num["E"], num["dt_factor"], case.h_d, num["max_overlap_d"],
-                                   d=case.material["d"], rho_p=case.material["rho_p"]):
-            problems.append(f"scenes.{case.scene} (fidelity '{case.fidelity}', h_d = {case.h_d:g}): {text}")
+                                   d=case.material["d"], rho_p=case.material["rho_p"], g=case.material["g"]):
+            where = f"h_d = {case.h_d:g}"
+            where += "".join(f", {k} = {case.material[k]:g}" for k in ("d", "g") if case.material[k] != config.get("material", {}).get(k, case.material[k]))
+            problems.append(f"scenes.{case.scene} (fidelity '{case.fidelity}', {where}): {text}")
     if problems and not config.get("allow_unstable", False):
         raise ValueError("numerical settings outside the measured stable region:\n  - "
                          + "\n  - ".join(problems)
@@ -198,27 +201,15 @@ def check_cases(config: dict, cases) -> list[str]:
     return problems
 
 
-# Old names of the time step and the grain count, delegating to their one definition
-# (analysis.dem.contact.time_step, analysis.dem.cost.predicted_atoms) while callers move
-# there (analysis/dem/budget.py imports them from here); not part of this module's job.
-def paper_time_step(E: float, d: float = 0.1, rho_p: float = 2500.0) -> float:
-    """Deprecated: :func:`analysis.dem.contact.time_step` with dt_factor 1."""
-    from analysis.dem.contact import time_step
-
-    return time_step(1.0, E, d, rho_p)
-
-
-def predicted_atoms(h_d: float, width_d: float) -> float:
-    """Deprecated: :func:`analysis.dem.cost.predicted_atoms`."""
-    from analysis.dem.cost import predicted_atoms as atoms
-
-    return atoms(h_d, width_d)
-
-
 def validate_config(config: dict) -> dict:
-    """:func:`analysis.scenes.validate_config` (schema, semantics), then :func:`check_cases`."""
+    """:func:`analysis.scenes.validate_config` (schema, semantics), then :func:`check_cases`
+    and the cost check (:func:`analysis.dem.budget.check_budget`): everything the workflow
+    refuses before it runs."""
+    from analysis.dem.budget import check_budget
     from analysis.scenes import cases_from_config, validate_config as validate_scenes
 
     config = validate_scenes(config)
-    check_cases(config, cases_from_config(config))
+    cases = cases_from_config(config)
+    check_cases(config, cases)
+    check_budget(config, cases)
     return config

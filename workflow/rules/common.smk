@@ -14,10 +14,8 @@ check_config(config)
 
 # One row per LAMMPS run, keyed by (scene, case); one per shared packing.
 CASES = {(c.scene, c.name): c for c in cases_from_config(config)}
-# Refuse settings outside the measured stable map; once per (d, g), as check_cases looks at
-# one case per (scene, fidelity, h_d) only.
-for _dg in dict.fromkeys((c.material["d"], c.material["g"]) for c in CASES.values()):
-    check_cases(config, [c for c in CASES.values() if (c.material["d"], c.material["g"]) == _dg])
+# Refuse settings outside the measured stable map (one check per scene, fidelity, h, d and g).
+check_cases(config, list(CASES.values()))
 check_budget(config, list(CASES.values()))  # refuse cases predicted above a month of CPU
 PACKINGS = packings_from_cases(list(CASES.values()))
 RANKS = config["ranks"]
