@@ -105,6 +105,7 @@ class Case:
     steady_rheology: dict = field(hash=False)  # mu0, beta, nu of the T that sizes the window
     flat_max_s: float
     v_stop: float
+    checkpoint_every_s: float | None  # simulated s between checkpoints; None = automatic, 0 = never
     outputs: dict = field(hash=False)
     material: dict = field(hash=False, metadata={**PACKING, **BARE})  # d and g: the case's own
     numerics: dict = field(hash=False, metadata={**PACKING, **BARE})
@@ -429,6 +430,7 @@ def cases_from_config(config: dict) -> list[Case]:
                     steady_rheology=dict(scene["steady_rheology"]),
                     flat_max_s=float(scene["flat_max_s"]),
                     v_stop=float(scene["v_stop"]),
+                    checkpoint_every_s=None if scene["checkpoint_every_s"] is None else float(scene["checkpoint_every_s"]),
                     outputs=dict(scene["outputs"]),
                     material=case_material,
                     numerics=dict(numerics),

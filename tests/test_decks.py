@@ -58,10 +58,14 @@ def test_steady_deck_has_trend_test_over_a_window_of_acceleration_times():
     assert W >= 4 * case.acceleration_time_s > case.steady_window_s
     assert values["steady_window"] == 12 * nb and values["slope_max_steps"] % nb == 0
     assert f"ave/time {values['steady_nevery']} {values['steady_nrepeat']} {nb} v_t v_v_com" in text
-    assert f"ave window 12" in text and "ave window 2\n" not in text
+    # the last 12 block means, newest first, in equal-style variables shifted after every block
+    assert "variable        steady_mt equal (" + "+".join(f"v_sb_t{i}" for i in range(1, 13)) + ")/12" in text
+    assert "variable        sb_t12 equal $(v_sb_t11:%.17g)" in text and "sb_t13" not in text
+    assert "variable        sb_v1 equal $(f_steady_block[2]:%.17g)" in text
+    assert f"run             {nb} post no" in text  # one block per pass
     assert f"sqrt(ternary(v_steady_res>0.0,v_steady_res,0.0)/(10*" in text  # M - 2 degrees of freedom
     assert f"(abs(v_steady_slope)<2.5*v_steady_se)&&(v_steady_drift<0.02)" in text
-    assert f"fix             slope_end all halt {nb} v_steady > 0.5 error continue" in text
+    assert 'if "$(v_steady) > 0.5" then "jump SELF steady_out"' in text
     assert "LONGRUNOUT ERROR: not steady after" in text and "quit 5" in text
     assert "LONGRUNOUT steady step" in text and "LONGRUNOUT slope_end step" in text
     assert "{{" not in text and "{%" not in text
@@ -126,3 +130,61 @@ def test_classic_pair_style_is_selectable_per_fidelity():
     text = decks.render("in.flow.lmp", decks.flow_values(case, h_top=1.2))
     assert "pair_style      gran/hertz/history" in text
     assert "hertz/material" not in text
+
+
+def test_checkpoints_are_automatic_for_long_runs_only():
+    from analysis.dem import cost
+
+    small = _case(duration_s=5)
+    assert cost.cpu_seconds(small, "flow") < decks.AUTO_CHECKPOINT_CPU_S
+    assert decks.checkpoint_interval_s(small) is None
+    text = decks.render("in.flow.lmp", decks.flow_values(small, h_top=1.2))
+    assert "write_restart" not in text and "jump SELF slope_chunk" not in text
+    assert 'variable        resume index 0' in text  # a deck can always be resumed by hand ...
+    assert 'include checkpoint/${resume}.state' in text  # ... from a state file
+    big = _case(h_d=[96], width_d=[96], duration_s=100)
+    cpu = cost.cpu_seconds(big, "flow")
+    assert cpu > decks.AUTO_CHECKPOINT_CPU_S
+    every = decks.checkpoint_interval_s(big)
+    # about every CHECKPOINT_CPU_S of predicted CPU, rounded down to 1, 2 or 5 x 10^k s
+    assert 0.4 * decks.CHECKPOINT_CPU_S <= every * cpu / 100 <= decks.CHECKPOINT_CPU_S
+    assert f"{every:.1e}"[0] in "125"
+    values = decks.flow_values(big, h_top=5.0)
+    assert values["checkpoint"] and values["checkpoint_every"] % values["com_every"] == 0
+    # asked for explicitly, or never
+    assert decks.checkpoint_interval_s(_case(duration_s=5, checkpoint_every_s=0.5)) == 0.5
+    assert decks.checkpoint_interval_s(_case(h_d=[96], width_d=[96], duration_s=100, checkpoint_every_s=0)) is None
+
+
+def test_checkpointed_slope_and_flat_run_in_chunks_with_the_same_step_budget():
+    case = _case(stages="slope+flat", slope_stop="distance", H_com=[0.75], duration_s=5, flat_max_s=3,
+                 checkpoint_every_s=0.4)
+    values = decks.flow_values(case, h_top=1.2)
+    text = decks.render("in.flow.lmp", values)
+    chunk = values["checkpoint_every"]
+    assert chunk == values["com_every"] * round(decks.steps(0.4, values["dt"]) / values["com_every"])
+    for stage, total, start in (("slope", values["slope_max_steps"], "0"),
+                                ("flat", values["flat_max_steps"], "v_stage_start")):
+        assert f"variable        stage_end equal $({start}+{total})" in text
+        assert f'if "$(step+{chunk}>v_stage_end)" then "jump SELF {stage}_last"' in text
+        assert f"run             {total % chunk} post no" in text  # the last, shorter chunk
+    assert text.count(f"run             {chunk} post no") == 2
+    assert text.count("write_restart   checkpoint/next.restart") == 2
+    for name in ("stage", "stage_start", "stage_end", "x_start"):
+        assert f"variable        {name} equal $(v_{name}:%.17g)" in text
+    assert 'if "${stage} == 2" then "jump SELF flat_resume"' in text  # a resumed run goes on where it was
+
+
+def test_steady_checkpoints_at_block_ends_with_the_detector_state():
+    case = _case(slope_stop="steady", duration_s=30, checkpoint_every_s=1.5)
+    values = decks.flow_values(case, h_top=1.2)
+    text = decks.render("in.flow.lmp", values)
+    nb, k = values["steady_block"], values["steady_checkpoint_blocks"]
+    assert k == max(1, round(decks.steps(1.5, values["dt"]) / nb)) and values["checkpoint_every"] == k * nb
+    assert f'if "$(step%{k * nb}) != 0" then "jump SELF steady_next"' in text
+    for i in (1, case.steady_blocks):
+        assert f"variable        sb_t{i} equal $(v_sb_t{i}:%.17g)" in text
+        assert f"variable        sb_v{i} equal $(v_sb_v{i}:%.17g)" in text
+    # a checkpoint shorter than a block is a block: the detector's state is whole at block ends only
+    short = decks.flow_values(_case(slope_stop="steady", duration_s=30, checkpoint_every_s=0.01), h_top=1.2)
+    assert short["steady_checkpoint_blocks"] == 1 and short["checkpoint_every"] == short["steady_block"]

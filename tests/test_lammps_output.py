@@ -82,3 +82,45 @@ def test_stop_markers_keep_every_digit(tmp_path):
     assert marker(info, "slope_end")["time"] == st["time"] == float("24.1212215963")
     with pytest.raises(KeyError, match="flat_end"):
         marker(info, "flat_end")
+
+
+DUMP_FRAME = """ITEM: TIMESTEP
+{step}
+ITEM: NUMBER OF ATOMS
+2
+ITEM: BOX BOUNDS pp fm pp
+0 1
+0 1
+-0.5 0.5
+ITEM: ATOMS id type x y z radius
+1 1 0.1 0.2 0 0.05
+2 1 0.3 0.4 0 0.05
+"""
+
+
+def test_series_cut_at_a_checkpoint_and_tidied_after_the_resume(tmp_path):
+    from analysis.dem.lammps_output import cut_after_step, tidy_resumed
+
+    # as the killed run left them: records after the checkpoint (step 100), the last one cut short
+    rows = tmp_path / "com.txt"
+    rows.write_text("# COM series\n" + AVE_TIME + "300 0.03 0.006 0.3 0.0")
+    chunks = tmp_path / "profiles.txt"
+    chunks.write_text(AVE_CHUNK)
+    dump = tmp_path / "dump.lammpstrj"
+    dump.write_text("".join(DUMP_FRAME.format(step=s) for s in (0, 100, 200)) + DUMP_FRAME.format(step=300)[:-30])
+    for path, kind in ((rows, "rows"), (chunks, "chunks"), (dump, "dump")):
+        cut_after_step(path, kind, 100)
+    assert rows.read_text() == "# COM series\n" + "".join(AVE_TIME.splitlines(keepends=True)[:4])
+    assert chunks.read_text() == "".join(AVE_CHUNK.splitlines(keepends=True)[:9])
+    assert dump.read_text() == DUMP_FRAME.format(step=0) + DUMP_FRAME.format(step=100)
+    # the resumed run appends its headers again and the record of the checkpoint's step
+    with open(rows, "a") as fh:
+        fh.write("# Time-averaged data for fix com_series\n# TimeStep v_t v_x_com v_v_com v_ke v_stage\n"
+                 "100 0.01 0.001 0.2 0.02 1\n200 0.02 0.003 0.3 0.05 2\n")
+    with open(dump, "a") as fh:
+        fh.write(DUMP_FRAME.format(step=100) + DUMP_FRAME.format(step=200))
+    assert tidy_resumed(rows, "rows") and tidy_resumed(dump, "dump")
+    assert rows.read_text() == "# COM series\n" + AVE_TIME
+    assert dump.read_text() == "".join(DUMP_FRAME.format(step=s) for s in (0, 100, 200))
+    assert read_ave_time(rows)["TimeStep"].tolist() == [0, 100, 200]
+    assert not tidy_resumed(rows, "rows")  # nothing left to tidy

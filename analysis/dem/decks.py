@@ -27,6 +27,15 @@ KE_SETTLED_GD = 1e-6
 SETTLE_MAX_S = 30.0
 THERMO_LINES = 50  # thermo lines per run: enough to follow progress (cpuremain)
 
+# Checkpoints (lammps_inputs/checkpoint.lmp).  With checkpoint_every_s = null (automatic),
+# a run whose upper-bound CPU time (analysis.dem.cost.cpu_seconds) is above
+# AUTO_CHECKPOINT_CPU_S checkpoints about every CHECKPOINT_CPU_S of its predicted CPU time,
+# rounded down to 1, 2 or 5 x 10^k s of simulated time (so that a refit of the cost model
+# rarely changes a deck); cheaper runs do not checkpoint.  A checkpoint costs a restart
+# file and the set-up of the next chunk (measured: README, "Interrupted runs").
+AUTO_CHECKPOINT_CPU_S = 600.0
+CHECKPOINT_CPU_S = 120.0
+
 
 def _environment() -> jinja2.Environment:
     return jinja2.Environment(
@@ -67,6 +76,43 @@ def deck_hash(text: str) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
+def _nice_down(seconds: float) -> float:
+    """The largest 1, 2 or 5 x 10^k not above ``seconds``."""
+    k = math.floor(math.log10(seconds))
+    for m in (5, 2, 1):
+        if m * 10.0 ** k <= seconds * (1 + 1e-9):
+            return float(f"{m * 10.0 ** k:.12g}")
+    return float(f"{10.0 ** k:.12g}")
+
+
+def checkpoint_interval_s(case: Case, stage: str = "flow") -> float | None:
+    """Simulated seconds between checkpoints of ``stage`` ('flow' or 'settle') of ``case``, or None.
+
+    ``case.checkpoint_every_s`` (flow only; the packing is shared by scenes, so settling is
+    always automatic): a number of seconds, 0 = never, None = automatic (see
+    AUTO_CHECKPOINT_CPU_S)."""
+    every = getattr(case, "checkpoint_every_s", None) if stage == "flow" else None
+    if every is not None:
+        return float(every) if every > 0 else None
+    from analysis.dem.cost import cpu_seconds  # the cost model imports this module
+
+    cpu = cpu_seconds(case, stage)
+    if cpu <= AUTO_CHECKPOINT_CPU_S:
+        return None
+    if stage == "flow":
+        total_s = case.duration_s + (case.flat_max_s if case.has_flat else 0.0)
+    else:
+        total_s = SETTLE_MAX_S + 2.0
+    return _nice_down(total_s * CHECKPOINT_CPU_S / cpu)
+
+
+def _checkpoint_steps(interval_s: float | None, dt: float, grain: int) -> int:
+    """Steps between checkpoints, a whole number (at least 1) of ``grain`` steps; 0 = none."""
+    if interval_s is None:
+        return 0
+    return grain * max(1, round(steps(interval_s, dt) / grain))
+
+
 def _common(material: dict, numerics: dict) -> dict:
     d = material["d"]
     contact = contact_model(material, numerics["E"])
@@ -94,6 +140,8 @@ def settle_values(case: Case, box_height: float, data_file: str = "initial.data"
         check_every=steps(0.05, dt),
         thermo_every=max(1, max_steps // THERMO_LINES),
     )
+    every = _checkpoint_steps(checkpoint_interval_s(case, "settle"), dt, values["check_every"])
+    values.update(checkpoint=every > 0, checkpoint_every=every, checkpoint_every_s=round(every * dt, 9))
     return values
 
 
@@ -133,13 +181,21 @@ def flow_values(case: Case, h_top: float, restart_file: str = "settled.restart")
     )
     steady = case.slope_stop == "steady"
     window_average = values["profiles"] and out["profiles_average"] == "window"
+    interval_s = checkpoint_interval_s(case, "flow")
+    every = _checkpoint_steps(interval_s, dt, com_every)  # whole output intervals
+    values.update(checkpoint=every > 0, checkpoint_every=every, checkpoint_every_s=round(every * dt, 9),
+                  state_vars=["stage", "stage_start", "stage_end", "x_start"])
     if steady:
         profile_sample = steps(out["profiles_every_s"], dt) if window_average else None
-        values.update(steady_values(case, dt, values["halt_every"], profile_sample))
+        values.update(steady_values(case, dt, values["halt_every"], profile_sample, interval_s))
         # a whole number of blocks, so that the detector is current when the run ends
         nb = values["steady_block"]
         values["slope_max_steps"] = nb * -(-values["slope_max_steps"] // nb)
         values["slope_max_s"] = round(values["slope_max_steps"] * dt, 9)
+        values["state_vars"] += [f"sb_{q}{i}" for i in range(1, case.steady_blocks + 1) for q in "tv"]
+        if every:  # the detector's state is whole at block ends only: checkpoint there
+            values["checkpoint_every"] = values["steady_checkpoint_blocks"] * nb
+            values["checkpoint_every_s"] = round(values["checkpoint_every"] * dt, 9)
     if values["profiles"]:
         values.update(bin_height=out["profile_bin_d"] * d, profile_top=1.5 * h_top + 5 * d,
                       profiles_average=out["profiles_average"])
@@ -156,7 +212,8 @@ def flow_values(case: Case, h_top: float, restart_file: str = "settled.restart")
     return values
 
 
-def steady_values(case: Case, dt: float, sample_every: int, profile_sample: int | None = None) -> dict:
+def steady_values(case: Case, dt: float, sample_every: int, profile_sample: int | None = None,
+                  checkpoint_s: float | None = None) -> dict:
     """Placeholders of the steady-state stop (``lammps_inputs/steady.lmp``).
 
     The window W >= ``case.steady_window_required_s`` = max(steady_window_s,
@@ -164,6 +221,8 @@ def steady_values(case: Case, dt: float, sample_every: int, profile_sample: int 
     steps; v_COM is sampled every ``sample_every`` steps (the halt-check interval).
     With ``profile_sample`` (window-averaged profiles), the block is also a whole
     number of profile samples, rounded to a multiple of ``sample_every``.
+    With ``checkpoint_s``, a checkpoint every ``steady_checkpoint_blocks`` blocks (the
+    nearest whole number of blocks, at least one).
     """
     nblocks = case.steady_blocks
     grain = sample_every
@@ -183,6 +242,8 @@ def steady_values(case: Case, dt: float, sample_every: int, profile_sample: int 
         steady_k=case.steady_k,
         steady_tol=case.steady_tol,
         v_stop=case.v_stop,
+        checkpoint=checkpoint_s is not None,
+        steady_checkpoint_blocks=max(1, round(steps(checkpoint_s, dt) / block)) if checkpoint_s else 0,
     )
     if profile_sample is not None:
         values["steady_profile_nevery"] = grain

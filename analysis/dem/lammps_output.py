@@ -1,6 +1,7 @@
 """Readers of LAMMPS's own text output: fix ave/time, fix ave/chunk, log files."""
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -104,3 +105,108 @@ def marker(info: dict, name: str) -> dict[str, float]:
             rest = fields[2:]
             return {rest[i]: float(rest[i + 1]) for i in range(0, len(rest) - 1, 2)}
     raise KeyError(f"no 'LONGRUNOUT {name}' line in the log")
+
+
+# ----- series files of a resumed run -------------------------------------------
+# A run resumed from the checkpoint of step S goes on appending to the files of the run
+# it goes on from.  Before it starts, each file is cut after its last whole record of a
+# step <= S (records written after the checkpoint are redone; a record cut short by the
+# kill is dropped); after it, the header lines that LAMMPS writes again when it opens a
+# file in append mode and the record of step S written again by a fix or dump created at
+# S are removed, so that the file reads as that of an uninterrupted run.
+# Kinds: "rows" (fix ave/time and print rows: one line per step, the step first),
+# "chunks" (fix ave/chunk: a "step nchunk total" line and nchunk rows), "dump" (text dump).
+
+def _records(path, kind):
+    """(start, end, step or None for a header line, complete) of each record of a series file."""
+    with open(path, "rb") as fh:
+        lines, offset = [], 0
+        for line in fh:
+            lines.append((offset, line))
+            offset += len(line)
+    i, n = 0, len(lines)
+    while i < n:
+        start, line = lines[i]
+        text = line.decode(errors="replace")
+        whole = text.endswith("\n")
+        if kind == "rows" or (kind == "chunks" and text.startswith("#")):
+            if text.startswith("#"):
+                yield start, start + len(line), None, whole
+            else:
+                try:
+                    step = int(float(text.split()[0]))
+                except (ValueError, IndexError):
+                    step, whole = None, False
+                yield start, start + len(line), step, whole and step is not None
+            i += 1
+        elif kind == "chunks":
+            try:
+                step, nrows = (int(x) for x in text.split()[:2])
+            except ValueError:  # not a block line: a row cut short
+                yield start, start + len(line), None, False
+                i += 1
+                continue
+            last = min(n, i + 1 + nrows)
+            end = lines[last - 1][0] + len(lines[last - 1][1])
+            ok = whole and last - i - 1 == nrows and lines[last - 1][1].endswith(b"\n")
+            yield start, end, step, ok
+            i = last
+        elif kind == "dump":
+            j = i + 1
+            while j < n and not lines[j][1].startswith(b"ITEM: TIMESTEP"):
+                j += 1
+            frame = [ln.decode(errors="replace") for _, ln in lines[i:j]]
+            end = lines[j - 1][0] + len(lines[j - 1][1])
+            try:
+                step = int(frame[1])
+                natoms = int(frame[frame.index("ITEM: NUMBER OF ATOMS\n") + 1])
+                atoms = next(k for k, ln in enumerate(frame) if ln.startswith("ITEM: ATOMS"))
+                ok = len(frame) - atoms - 1 == natoms and frame[-1].endswith("\n")
+            except (ValueError, IndexError, StopIteration):
+                step, ok = None, False
+            yield start, end, step, ok
+            i = j
+        else:
+            raise ValueError(f"unknown series kind {kind!r}")
+
+
+def cut_after_step(path, kind: str, step: int) -> None:
+    """Cut the series file ``path`` after its last whole record of a step <= ``step``."""
+    keep = 0
+    for start, end, s, whole in _records(path, kind):
+        if s is None and whole and keep == start:  # header lines at the top
+            keep = end
+            continue
+        if not whole or s is None or s > step:
+            break
+        keep = end
+    with open(path, "r+b") as fh:
+        fh.truncate(keep)
+
+
+def tidy_resumed(path, kind: str) -> bool:
+    """Drop repeated header lines and a record repeating the step of the one before it
+    (written again at a resume); returns whether the file changed."""
+    records = list(_records(path, kind))
+    drop, seen_data, last = [], False, None
+    for start, end, s, _whole in records:
+        if s is None:
+            if seen_data:
+                drop.append((start, end))
+            continue
+        if seen_data and s == last:
+            drop.append((start, end))
+        seen_data, last = True, s
+    if not drop:
+        return False
+    tmp = Path(path).with_name(f".{Path(path).name}.tidy")
+    with open(path, "rb") as src, open(tmp, "wb") as dst:
+        pos = 0
+        for start, end in drop:
+            dst.write(src.read(start - pos))
+            src.seek(end)
+            pos = end
+        while chunk := src.read(1 << 20):
+            dst.write(chunk)
+    os.replace(tmp, path)
+    return True

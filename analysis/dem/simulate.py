@@ -2,11 +2,14 @@
 
 settle: loose packing -> LAMMPS sedimentation -> settled.restart + layer.json
 flow:   settled.restart -> LAMMPS slope [-> flat] -> folder of raw in-situ output
+
+Both run resumably (:func:`analysis.dem.launch.run_deck`): in ``.<output>.run-partial``
+next to the output, where a run stopped by a signal leaves its checkpoints and the next
+run of the same deck goes on from the newest one.
 """
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +17,7 @@ import numpy as np
 from analysis.dem import decks, packing
 from analysis.dem.grains import layer_geometry, max_overlap
 from analysis.dem.lammps_output import read_ave_time
-from analysis.dem.launch import LammpsRunError, check_overlap, publish, publish_dir, run_deck, write_json
+from analysis.dem.launch import LammpsRunError, check_overlap, discard, publish, publish_dir, run_deck, write_json
 from analysis.scenes import Case
 
 
@@ -35,7 +38,8 @@ def settle(case: Case, deck, data, restart_out, dump_out, layer_out, ranks=1, mp
     label = f"packing {case.fidelity}/{case.packing}"
     deck_text = Path(deck).read_text()
     work, info = run_deck(deck_text, "in.settle.lmp", {"initial.data": Path(data)}, Path(restart_out),
-                          ranks=ranks, mpi=mpi, label=label, numerics=case.numerics, log_stream=log)
+                          ranks=ranks, mpi=mpi, label=label, numerics=case.numerics, log_stream=log,
+                          resumable=True)
     try:
         ylo = _data_ylo(data)
         geometry = layer_geometry(work / "settled.dump", ylo)
@@ -45,10 +49,11 @@ def settle(case: Case, deck, data, restart_out, dump_out, layer_out, ranks=1, mp
                  "max_overlap_d": overlap["max_overlap"] / case.material["d"],
                  "mean_overlap_d": overlap["mean_overlap"] / case.material["d"],
                  "lammps_version": info["version"], "ranks": info["ranks"], "loop_s": info["loop_s"],
-                 "steps": info["steps"], "deck_sha256": decks.deck_hash(deck_text)}
+                 "steps": info["steps"], "deck_sha256": decks.deck_hash(deck_text),
+                 "resumed_from": info["resumed_from"]}
         publish(work, {"settled.restart": Path(restart_out), "settled.dump": Path(dump_out)})
-    except BaseException:
-        shutil.rmtree(work, ignore_errors=True)
+    except BaseException as exc:
+        discard(work, exc)
         raise
     write_json(layer_out, layer)
     return layer
@@ -68,19 +73,29 @@ def render_flow(case: Case, layer_json, deck_out) -> None:
     Path(deck_out).write_text(decks.render("in.flow.lmp", decks.flow_values(case, layer["y_surface"])))
 
 
+# The output files of the flow deck, by kind (analysis.dem.lammps_output.cut_after_step):
+# cut at the checkpoint a run resumes from, tidied after it.
+FLOW_SERIES = {"com.txt": "rows", "profiles.txt": "chunks", "dump.lammpstrj": "dump", "overlap.dump": "dump"}
+
+
 def run_flow(case: Case, deck, restart, out_dir, ranks=1, mpi="mpirun", log=None) -> dict:
-    """Run the flow deck; check overlaps and the COM series; publish the raw folder."""
+    """Run the flow deck (resuming an interrupted run of it); check overlaps and the COM
+    series; publish the raw folder."""
     label = f"case {case.scene}/{case.name}"
     deck_text = Path(deck).read_text()
     out_dir = Path(out_dir)
     work, info = run_deck(deck_text, "in.flow.lmp", {"settled.restart": Path(restart)}, out_dir,
-                          ranks=ranks, mpi=mpi, label=label, numerics=case.numerics, log_stream=log)
+                          ranks=ranks, mpi=mpi, label=label, numerics=case.numerics, log_stream=log,
+                          resumable=True, series=FLOW_SERIES)
     try:
         series = read_ave_time(work / "com.txt")
         finite = all(np.all(np.isfinite(v)) for v in series.values())
         if not finite or series["t"].size == 0:
             raise LammpsRunError(f"{label}: the COM series holds NaN or nothing: the integration blew up; "
                                  f"lower dt_factor (now {case.numerics['dt_factor']})")
+        if np.any(np.diff(series["TimeStep"]) <= 0):
+            raise LammpsRunError(f"{label}: the COM series goes back in time or repeats a step (bug in "
+                                 f"resuming from a checkpoint?)")
         overlap = max_overlap(work / "overlap.dump")
         check_overlap(overlap, case.material["d"], case.numerics["max_overlap_d"], label, case.numerics)
         summary = {"lammps_version": info["version"], "ranks": info["ranks"], "loop_s": info["loop_s"],
@@ -88,13 +103,14 @@ def run_flow(case: Case, deck, restart, out_dir, ranks=1, mpi="mpirun", log=None
                    "max_overlap_d": overlap["max_overlap"] / case.material["d"],
                    "mean_overlap_d": overlap["mean_overlap"] / case.material["d"],
                    "overlap_frames": overlap["frames"], "markers": info["markers"],
-                   "deck_sha256": decks.deck_hash(deck_text), "grid": info.get("grid")}
+                   "deck_sha256": decks.deck_hash(deck_text), "grid": info.get("grid"),
+                   "resumed_from": info["resumed_from"]}
         write_json(work / "run.json", summary)
         (work / "in.flow.lmp").unlink()
         (work / "settled.restart").unlink()
         publish_dir(work, out_dir)
-    except BaseException:
-        shutil.rmtree(work, ignore_errors=True)
+    except BaseException as exc:
+        discard(work, exc)
         raise
     return summary
 

@@ -12,6 +12,9 @@ from analysis.dem.lammps_output import marker, read_ave_chunk, read_ave_time
 from analysis.scenes import Case
 
 
+RESUME_UNITS = {"resumed_at_s": "s (checkpoints an interrupted run was resumed from; JSON list)"}
+
+
 def case_attributes(case: Case, layer: dict, run: dict) -> dict:
     """Every parameter (every field of Case, :meth:`Case.attributes`) and fact of a case,
     for HDF5 attributes.  A fact never replaces a parameter: the measured largest
@@ -55,7 +58,9 @@ def stop_attributes(case: Case, layer: dict, run: dict) -> dict:
     ``stop_condition``; ``halt_check_s`` [s] (interval of the stop checks; none for a fixed
     duration); for steady runs ``acceleration_time_s``,
     ``steady_window_used_s``, ``steady_block_s``, ``steady_window_start``, ``steady_slope``,
-    ``steady_slope_se``, ``steady_v_mean``, ``steady_drift`` (units: ``h5io.ATTRIBUTE_UNITS``).
+    ``steady_slope_se``, ``steady_v_mean``, ``steady_drift`` (units: ``h5io.ATTRIBUTE_UNITS``);
+    ``resumed_at_s``: JSON list of the simulated times of the checkpoints the run was resumed
+    from after an interruption (``[]``: it ran in one go).
     """
     info = {"markers": run.get("markers", [])}
     values = flow_values(case, layer["y_surface"])
@@ -79,8 +84,9 @@ def stop_attributes(case: Case, layer: dict, run: dict) -> dict:
                      steady_block_s=values["steady_block_s"], steady_window_start=m["window_start"],
                      steady_slope=m["slope"], steady_slope_se=m["slope_se"], steady_v_mean=m["v_mean"],
                      steady_drift=m["drift"])
-    attrs["attribute_units"] = json.dumps({k: u for k, u in h5io.ATTRIBUTE_UNITS.items() if k in attrs},
-                                          sort_keys=True)
+    attrs["resumed_at_s"] = json.dumps([t for _step, t in run.get("resumed_from", [])])
+    units = {**h5io.ATTRIBUTE_UNITS, **RESUME_UNITS}
+    attrs["attribute_units"] = json.dumps({k: u for k, u in units.items() if k in attrs}, sort_keys=True)
     return attrs
 
 

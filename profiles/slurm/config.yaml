@@ -8,7 +8,14 @@
 executor: slurm
 jobs: 50                      # jobs in the queue at once
 latency-wait: 30              # shared file systems may show outputs late
-retries: 1                    # resubmit a job once (rare MPI start-up failures)
+# A failed job is resubmitted once.  A LAMMPS run that reached its time limit (SLURM
+# sends SIGTERM; the launcher stops LAMMPS and keeps its scratch folder) or was killed
+# resumes from its last checkpoint in the resubmitted job (README, "Interrupted runs"),
+# so the second attempt only does what is left; it also covers rare MPI start-up
+# failures.  More attempts (--retries N) each go on where the last stopped, but a run
+# that fails for a physical reason (not steady, not at rest, NaN) is redone in full by
+# every attempt: its scratch folder is removed.
+retries: 1
 printshellcmds: true
 rerun-incomplete: true
 # Without slurmdbd (no accounting), sacct cannot report job states and the
@@ -22,6 +29,9 @@ default-resources:
   runtime: 30                 # minutes, for rules that do not compute their own
   # slurm_account: "my_account"      # put your account here
   # slurm_partition: "compute"       # and your partition (else the default one)
+  # On a partition that preempts jobs, let SLURM requeue a preempted job itself (it
+  # then resumes from its checkpoints like a resubmitted one):
+  # slurm_extra: "'--requeue'"
 # One CPU per MPI task: the rules ask for `threads: ranks` only so that a local
 # `-j2` does not oversubscribe the cores; on SLURM the ranks are the tasks.
 set-threads:

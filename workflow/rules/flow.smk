@@ -1,5 +1,8 @@
 # Flow of one case: the deck is rendered (and kept) next to its results, then
-# run by LAMMPS from the shared settled packing.
+# run by LAMMPS from the shared settled packing.  LAMMPS works in
+# results/<scene>/<case>/.lammps.run-partial/ (not an output: snakemake leaves it
+# alone), which a run stopped by a signal keeps with its checkpoints; the next
+# run_flow of the same deck resumes from them (analysis/dem/launch.py).
 
 
 rule render_flow:

@@ -1,5 +1,7 @@
 # Settled packings: made once per (fidelity, h, width, seed), shared by every
-# angle and drop height that needs them.
+# angle and drop height that needs them.  Settling works in
+# .settled.restart.run-partial/ next to the outputs and, for expensive packings,
+# checkpoints there: an interrupted settle resumes (analysis/dem/launch.py).
 
 
 rule initial_packing:

@@ -132,6 +132,15 @@ $defs:
           nu: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.79}
       flat_max_s: {type: number, exclusiveMinimum: 0, default: 30.0, description: "upper bound of the flat stage [s]"}
       v_stop: {type: number, exclusiveMinimum: 0, default: 0.005, description: "flat stage ends when |v_COM| < v_stop [m/s]"}
+      checkpoint_every_s:
+        type: [number, "null"]
+        minimum: 0
+        default: null
+        description: >
+          simulated time between checkpoints of the LAMMPS run [s] (restart + state, so that an
+          interrupted run resumes; steady runs checkpoint at whole detector blocks); null = automatic
+          (runs predicted above 10 CPU-minutes, every ~2 predicted CPU-minutes; analysis.dem.decks);
+          0 = never
       h_d: {$ref: "#/$defs/list_of_positive", description: "settled thickness [d]"}
       theta: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 60}, description: "slope angle [deg]"}
       H_com: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}, description: "COM drop height [m]"}
