@@ -78,6 +78,33 @@ def render_flow(case: Case, layer_json, deck_out) -> None:
 FLOW_SERIES = {"com.txt": "rows", "profiles.txt": "chunks", "dump.lammpstrj": "dump", "overlap.dump": "dump"}
 
 
+# Image flags count box crossings in 10 bits in this LAMMPS build (-DLAMMPS_SMALLBIG): one
+# grain wrapping from +511 to -512 moves xcm() by IMAGE_WRAP * width / n_grains at once.
+IMAGE_WRAP = 1024
+
+
+def check_distance(series: dict, width: float, n_atoms: int, label: str) -> None:
+    """Fail if x_com(t) stops being the integral of v_com(t) (an image-flag wrap).
+
+    Between samples, dx must match the trapezoid integral of v_com; a wrap shows as a
+    jump of IMAGE_WRAP * width / n_atoms [m] (a metre or so), far above the trapezoid
+    error of smooth COM motion (~1e-2 m at 0.2 s sampling).  The decks fold image flags
+    at every chunk and block end; an unchunked stage that runs more than 512 box widths
+    would still wrap, and must not publish a wrong distance.
+    """
+    t, x, v = (np.asarray(series[k], dtype=float) for k in ("t", "x_com", "v_com"))
+    if t.size < 2:
+        return
+    mismatch = np.abs(np.diff(x) - 0.5 * (v[1:] + v[:-1]) * np.diff(t))
+    quantum = IMAGE_WRAP * width / max(int(n_atoms), 1)
+    worst = int(np.argmax(mismatch))
+    if mismatch[worst] > 0.5 * quantum:
+        raise LammpsRunError(
+            f"{label}: x_com jumps by {mismatch[worst]:.3g} m against the integral of v_com at t = "
+            f"{t[worst + 1]:.4g} s: the COM crossed more than 512 box widths in one unchunked stage and "
+            f"LAMMPS's image flags wrapped; set checkpoint_every_s (chunks fold the flags) or widen the box")
+
+
 def run_flow(case: Case, deck, restart, out_dir, ranks=1, mpi="mpirun", log=None) -> dict:
     """Run the flow deck (resuming an interrupted run of it); check overlaps and the COM
     series; publish the raw folder."""
@@ -96,6 +123,7 @@ def run_flow(case: Case, deck, restart, out_dir, ranks=1, mpi="mpirun", log=None
         if np.any(np.diff(series["TimeStep"]) <= 0):
             raise LammpsRunError(f"{label}: the COM series goes back in time or repeats a step (bug in "
                                  f"resuming from a checkpoint?)")
+        check_distance(series, case.width_d * case.material["d"], info["atoms"], label)
         overlap = max_overlap(work / "overlap.dump")
         check_overlap(overlap, case.material["d"], case.numerics["max_overlap_d"], label, case.numerics)
         summary = {"lammps_version": info["version"], "ranks": info["ranks"], "loop_s": info["loop_s"],
