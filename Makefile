@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CORES  ?= 2
 
-.PHONY: venv run test lint bench clean docs-figures
+.PHONY: venv run paper test lint bench clean docs-figures
 
 venv: $(STAMP)
 
@@ -23,6 +23,12 @@ run: venv
 	$(BIN)/snakemake -j$(CORES)
 
 status: venv ; @$(BIN)/python -m analysis.dem.status $(if $(CONFIG),--configfile $(CONFIG))
+
+# The paper's experiments at the paper's sizes (config/paper.yaml): hours on 2 cores; timed into
+# bench/results/paper_run.json.  `make status CONFIG=config/paper.yaml` follows it.
+paper: venv
+	@$(BIN)/python workflow/tools/recover_lock.py
+	cd bench && ../$(BIN)/python -m lrobench.performance.default_run --cores $(CORES)
 
 test: venv
 	$(BIN)/python -m pytest -q

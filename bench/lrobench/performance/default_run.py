@@ -36,21 +36,32 @@ def _bench_seconds(path: Path) -> float:
 
 
 def default_run_json(configfile, cost_model, stability_map, json, cores: int, log) -> None:
-    """Snakemake step: run the project workflow on ``configfile`` and summarise it in ``json``.
+    """Snakemake step: run the project workflow on ``configfile`` in a fresh folder and summarise it.
 
     ``cost_model`` and ``stability_map`` are inputs only so that the suite makes them
     first: the project reads the tracked copies in bench/results/ at import.
     """
-    work = Path(json).parent.parent / "work" / "default_run"
+    work = Path(json).parent.parent / "work" / Path(json).stem
     if work.exists():
         shutil.rmtree(work)
     work.mkdir(parents=True)
+    timed_run(configfile, work, json, cores, log)
+
+
+def timed_run(configfile, work, json, cores: int, log, extra_args=()) -> None:
+    """Run ``snakemake -j<cores>`` of ``configfile`` in ``work`` (results kept) and write ``json``.
+
+    Also the body of ``make paper`` (``python -m lrobench.performance.default_run``), which runs
+    in the repository itself so that ``make status`` follows it and an interrupted run resumes.
+    """
+    work = Path(work)
     snakemake = Path(sys.executable).with_name("snakemake")
     config_path = Path(configfile).resolve()
     t0 = time.monotonic()
     with open(log, "w") as stream:
         subprocess.run([str(snakemake), "-s", str(ROOT / "Snakefile"), "--directory", str(work), "--configfile",
-                        str(config_path), f"-j{cores}", "-q"], check=True, stdout=stream, stderr=subprocess.STDOUT)
+                        str(config_path), f"-j{cores}", "-q", *extra_args], check=True, stdout=stream,
+                       stderr=subprocess.STDOUT)
     wall = time.monotonic() - t0
     runs = {p: jsonlib.loads(p.read_text()) for p in work.glob("results/*/*/lammps/run.json")}
     layers = [jsonlib.loads(p.read_text()) for p in work.glob("results/packings/*/*/layer.json")]
@@ -69,6 +80,7 @@ def default_run_json(configfile, cost_model, stability_map, json, cores: int, lo
     settle_mean = sum(r["loop_s"] for r in layers) / max(1, len(layers))
     write_json(json, {
         "date": now_utc(), "machine": machine(), "lammps": lammps_version(), "config": str(configfile),
+        "note": "wall_s covers only the jobs this invocation ran (results already present are not redone)",
         "cores": cores, "cases": len(runs), "packings": len(layers), "wall_s": wall, "lammps_loop_s": loop,
         "postprocess_s": post, "overhead": wall / (loop / cores) - 1, "postprocess_frac": post / loop,
         "fraction_of_bound": {stop: [min(f), max(f)] for stop, f in fractions.items()},
@@ -76,3 +88,26 @@ def default_run_json(configfile, cost_model, stability_map, json, cores: int, lo
                     "note": "CPU seconds not spent: steps not run below each stage's upper bound, and settles "
                             "not repeated per case; priced at each run's own measured cost per step"},
     })
+
+
+def main(argv=None) -> int:
+    """``make paper``: the paper-scale config in the repository, timed into bench/results/paper_run.json."""
+    import argparse
+
+    ap = argparse.ArgumentParser(description=main.__doc__)
+    ap.add_argument("--configfile", default=str(ROOT / "config" / "paper.yaml"))
+    ap.add_argument("--json", default=str(ROOT / "bench" / "results" / "paper_run.json"))
+    ap.add_argument("--cores", type=int, default=2)
+    ap.add_argument("--log", default=str(ROOT / "logs" / "paper_run.log"))
+    ap.add_argument("--directory", default=str(ROOT), help="working directory of the run (default: the repository)")
+    args = ap.parse_args(argv)
+    Path(args.log).parent.mkdir(parents=True, exist_ok=True)
+    print(f"running {args.configfile} with -j{args.cores}; snakemake output in {args.log}; "
+          f"follow it with `make status CONFIG={args.configfile}`", flush=True)
+    timed_run(args.configfile, args.directory, args.json, args.cores, args.log)
+    print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
