@@ -1,5 +1,11 @@
-"""`python -m analysis.dem.status` on a fake results tree (no LAMMPS)."""
+"""`python -m analysis.dem.status` on fake results trees (no LAMMPS): unchunked, chunked
+(checkpointed) and steady decks, interrupted runs with checkpoints, a live process."""
+import json
 import os
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
 import yaml
@@ -17,6 +23,41 @@ fix             slope_end all halt 10 v_x_com >= 2.0 error continue
 run             10000
 unfix           slope_end
 run             5000   # flat stage
+"""
+# a checkpointed slope + flat deck as lammps_inputs/checkpoint.lmp renders it (chunks of 1000 steps)
+CHUNKED = """timestep        0.001
+variable        stage_end equal $(0+10000)
+print           "LONGRUNOUT budget slope from_step $(v_stage_end-10000) to_step ${stage_end} chunk 1000"
+label           slope_chunk
+if "$(step+1000>v_stage_end)" then "jump SELF slope_last"
+run             1000 post no
+if "$(v_x_com>=2.0)" then "jump SELF slope_done"
+if "$(step>=v_stage_end)" then "jump SELF slope_done"
+write_restart   checkpoint/next.restart
+jump            SELF slope_chunk
+label           slope_last
+label           slope_done
+print           "LONGRUNOUT slope_end step $(step) time $(v_t:%.12g)"
+label           flat_resume
+variable        stage_end equal $(v_stage_start+5000)
+print           "LONGRUNOUT budget flat from_step $(v_stage_end-5000) to_step ${stage_end} chunk 1000"
+label           flat_chunk
+if "$(step+1000>v_stage_end)" then "jump SELF flat_last"
+run             1000 post no
+jump            SELF flat_chunk
+label           flat_last
+label           flat_done
+"""
+# a steady deck as lammps_inputs/steady.lmp renders it (one detector block of 2000 steps per run)
+STEADY = """timestep        0.001
+fix             steady_block all ave/time 100 20 2000 v_t v_v_com
+print           "LONGRUNOUT budget steady from_step 0 to_step 20000 chunk 2000"
+label           steady_next
+if "$(step>=20000)" then "jump SELF steady_out"
+run             2000 post no
+if "$(v_steady) > 0.5" then "jump SELF steady_out"
+jump            SELF steady_next
+label           steady_out
 """
 HEADER = "   Step          Time         v_x_com        v_v_com          v_ke         CPULeft    "
 
@@ -69,6 +110,11 @@ def test_without_two_timed_lines_cpuremain_is_the_estimate():
 def test_deck_plan_reads_timestep_and_runs():
     assert status.deck_plan(DECK) == (0.001, [(10000, False), (5000, False)])
     assert status.deck_plan("timestep 0.5\nrun 100 upto\n# run 7\n") == (0.5, [(100, True)])
+    # the runs of a chunk loop are the budgeted stage's, not plain runs
+    assert status.deck_plan(CHUNKED) == (0.001, [])
+    assert status.deck_budgets(CHUNKED) == [("slope", 10000), ("flat", 5000)]
+    assert status.deck_budgets(STEADY) == [("steady", 20000)]
+    assert status.deck_budgets(DECK) == []
 
 
 def test_fake_results_tree_done_running_waiting(tmp_path):
@@ -96,7 +142,8 @@ def test_fake_results_tree_done_running_waiting(tmp_path):
     assert settle.progress.time_s == pytest.approx(3.0) and settle.progress.target_s == pytest.approx(30.0)
     text = status.report(list(rows.values()))
     assert "s/h12_theta22" in text and "t = 4 s of at most 15 s (27 %)" in text and "~22 s left" in text
-    assert text.splitlines()[-1] == "2 done, 2 running, 2 waiting (of 6 LAMMPS runs)"
+    assert "times left are upper bounds" in text
+    assert text.splitlines()[-1] == "2 done, 2 running, 0 interrupted, 2 waiting (of 6 LAMMPS runs)"
 
 
 def test_a_silent_log_is_flagged_and_its_silence_taken_from_the_time_left(tmp_path):
@@ -115,7 +162,213 @@ def test_command_line(tmp_path, capsys):
     path.write_text(yaml.safe_dump(CONFIG))
     assert status.main([str(tmp_path / "results"), "--configfile", str(path)]) == 0
     out = capsys.readouterr().out
-    assert "s/h24_theta22" in out and "0 done, 0 running, 6 waiting" in out
+    assert "s/h24_theta22" in out and "0 done, 0 running, 0 interrupted, 6 waiting" in out
     path.write_text("scenes: {s: {h_d: [-1], theta: [20]}}\n")
     assert status.main([str(tmp_path / "results"), "--configfile", str(path)]) == 2
     assert "scenes.s.h_d[0]" in capsys.readouterr().err
+
+
+# ----- chunked and steady decks -------------------------------------------------------
+
+def _chunk(start, n, wall_per_step=0.002, done=True, rows_at=(), dt=0.001):
+    """The log of one `run n post no` from step ``start``: its thermo lines (the first, those at
+    ``rows_at`` with cpuremain = elapsed * left / done, the last) and, when done, its Loop time."""
+    lines = [HEADER, f"{start:10d}   {start * dt:<12.6g}   0.1   0.2   0.3   0"]
+    for step in rows_at:
+        lines.append(f"{step:10d}   {step * dt:<12.6g}   0.1   0.2   0.3   {wall_per_step * (start + n - step):g}")
+    if done:
+        end = start + n
+        lines += [f"{end:10d}   {end * dt:<12.6g}   0.1   0.2   0.3   0",
+                  f"Loop time of {wall_per_step * n:g} on 1 procs for {n} steps with 209 atoms", ""]
+    return lines
+
+
+def _budget(stage, start, end, chunk=1000):
+    return f"LONGRUNOUT budget {stage} from_step {start} to_step {end} chunk {chunk}"
+
+
+def test_chunked_stage_is_set_against_its_budget_and_the_later_stage_counts_in_the_time_left():
+    log = ["LAMMPS (22 Jul 2025)", _budget("slope", 0, 10000)]
+    for start in (0, 1000, 2000):  # three chunks of 1 s in 2 s of wall time each, a checkpoint after each
+        log += _chunk(start, 1000) + [f"LONGRUNOUT checkpoint step {start + 1000} time {start / 1000 + 1:g}"]
+    log += _chunk(3000, 1000, done=False, rows_at=[3500])
+    p = status.progress(CHUNKED, "\n".join(log))
+    assert p.stage == "slope" and p.time_s == pytest.approx(3.5)
+    assert p.target_s == pytest.approx(10.0)  # to_step x dt, not the sum of the chunk runs
+    assert p.later == [("flat", pytest.approx(5.0))]
+    assert p.rate == pytest.approx(0.5)  # Loop times of the chunks and cpuremain of the one under way
+    assert p.left_s == pytest.approx((10.0 - 3.5 + 5.0) / 0.5)  # the rest of the slope and the whole flat stage
+    line = status.describe(status.RunStatus("flow", "s/c", "running", progress=p))
+    assert "slope: t = 3.5 s of at most 10 s (35 %), then flat (at most 5 s); at most ~23 s left" in line
+    assert "0.5 simulated s per wall s" in line
+
+
+def test_second_stage_of_a_chunked_deck_has_its_own_budget():
+    log = [_budget("slope", 0, 10000)]
+    for start in range(0, 6000, 1000):
+        log += _chunk(start, 1000)
+    log += _chunk(6000, 200, wall_per_step=0.002)  # the slope's stop fired 200 steps into a chunk
+    log += ["LONGRUNOUT slope_end step 6200 time 6.2 x_com 2.0 v_com 1.0 ke 0.5 stage 1", _budget("flat", 6200, 11200)]
+    log += _chunk(6200, 1000, wall_per_step=0.004) + _chunk(7200, 1000, done=False, rows_at=[7500, 7800],
+                                                             wall_per_step=0.004)
+    p = status.progress(CHUNKED, "\n".join(log))
+    assert p.stage == "flat" and p.later == []
+    assert p.time_s == pytest.approx(7.8) and p.target_s == pytest.approx(11.2)
+    assert p.rate == pytest.approx(0.25)  # the flat stage's recent chunks, not the slope's
+    assert p.left_s == pytest.approx((11.2 - 7.8) / 0.25)
+    # between the two stages (the flat budget printed, no thermo line of it yet)
+    between = "\n".join(log[:log.index(_budget("flat", 6200, 11200)) + 1])
+    p = status.progress(CHUNKED, between)
+    assert p.stage == "flat" and p.target_s == pytest.approx(11.2) and p.time_s == pytest.approx(6.2)
+
+
+def test_steady_deck_one_block_per_run_and_a_resumed_first_chunk():
+    log = ["LONGRUNOUT resumed step 4000 time 4 stage 1", _budget("steady", 0, 20000, 2000)]
+    log += _chunk(4000, 2000, done=False, rows_at=[5000])  # no Loop time yet: its start is the other timed point
+    p = status.progress(STEADY, "\n".join(log))
+    assert p.stage == "steady" and p.time_s == pytest.approx(5.0) and p.target_s == pytest.approx(20.0)
+    assert p.rate == pytest.approx(0.5) and p.left_s == pytest.approx(30.0)
+    log = log[:-3] + _chunk(4000, 2000) + _chunk(6000, 2000, done=False, rows_at=[7000])
+    p = status.progress(STEADY, "\n".join(log), silent_s=10.0)
+    assert p.rate == pytest.approx(0.5) and p.left_s == pytest.approx((20.0 - 7.0) / 0.5 - 10.0)
+    # not started yet: the budget is the target
+    p = status.progress(STEADY, _budget("steady", 0, 20000, 2000))
+    assert p.time_s is None and p.target_s == pytest.approx(20.0)
+    assert "steady: started, no thermo line yet (at most 20 s)" in status.describe(
+        status.RunStatus("flow", "s/c", "running", progress=p))
+
+
+def test_budgets_of_the_real_decks():
+    """The deck reader on lammps_inputs/ as rendered, and the log reader on the line they print."""
+    from analysis.dem import decks
+
+    config = validate_config({"fidelities": {"f": {"E": 2.5e9, "dt_factor": 7}}, "scenes": {
+        "d": {"fidelity": "f", "h_d": [12], "theta": [24], "width_d": [16], "stages": "slope+flat",
+              "slope_stop": "distance", "H_com": [0.75], "duration_s": 5, "flat_max_s": 3, "checkpoint_every_s": 0.4},
+        "st": {"fidelity": "f", "h_d": [12], "theta": [24], "width_d": [16], "slope_stop": "steady",
+               "duration_s": 30}}})
+    flat, steady = cases_from_config(config)
+    values = decks.flow_values(flat, h_top=1.2)
+    text = decks.render("in.flow.lmp", values)
+    assert status.deck_budgets(text) == [("slope", values["slope_max_steps"]), ("flat", values["flat_max_steps"])]
+    assert status.deck_plan(text) == (values["dt"], [])
+    sv = decks.flow_values(steady, h_top=1.2)
+    assert status.deck_budgets(decks.render("in.flow.lmp", sv)) == [("steady", sv["slope_max_steps"])]
+    line = _budget("slope", 0, values["slope_max_steps"], values["checkpoint_every"])
+    sections, budget = status.log_sections(line + "\n")
+    assert sections == [] and budget == status.Budget("slope", 0, values["slope_max_steps"], values["checkpoint_every"])
+
+
+# ----- interrupted runs and live processes --------------------------------------------
+
+STATE = """# longrunout checkpoint: the state at step {step}, read back by `include` on resume
+variable        ckpt_step equal {step}
+variable        ckpt_time equal {time!r}
+variable        stage equal 1
+variable        stage_start equal 0
+variable        stage_end equal 10000
+variable        x_start equal 1.2345678901234567
+# end of checkpoint {step}
+"""
+
+
+def _partial(results, case="h12_theta22", checkpoints=(), age_s=3600.0, log=True):
+    """A resumable scratch folder `.lammps.run-partial` (resume.json, checkpoint/, a log ``age_s`` old)."""
+    folder = results / "s" / case / ".lammps.run-partial"
+    (folder / "checkpoint").mkdir(parents=True)
+    (folder / "in.flow.lmp").write_text(CHUNKED)
+    (folder / "resume.json").write_text(json.dumps({"deck_sha256": "0" * 64, "inputs": {}}))
+    for step, t in checkpoints:
+        (folder / "checkpoint" / f"{step}.state").write_text(STATE.format(step=step, time=t))
+        (folder / "checkpoint" / f"{step}.restart").write_bytes(b"restart")
+    if log:
+        lines = [_budget("slope", 0, 10000)]
+        for start in range(0, 3000, 1000):
+            lines += _chunk(start, 1000) + [f"LONGRUNOUT checkpoint step {start + 1000} time {start / 1000 + 1:g}"]
+        lines += _chunk(3000, 1000, done=False, rows_at=[3500])
+        (folder / "log.lammps").write_text("\n".join(lines) + "\n")
+        old = time.time() - age_s
+        os.utime(folder / "log.lammps", (old, old))
+    return folder
+
+
+def _case(name="h12_theta22"):
+    (case,) = [c for c in cases_from_config(validate_config(CONFIG)) if c.name == name]
+    return case
+
+
+def test_a_silent_resumable_folder_is_interrupted_and_resumes_from_its_newest_whole_checkpoint(tmp_path):
+    results = tmp_path / "results"
+    folder = _partial(results, checkpoints=[(2000, 2.0000000000000004), (3000, 3.0000000000000009)])
+    # newer than the last whole pair: a state file cut short by the kill, a restart without its state
+    (folder / "checkpoint" / "4000.state").write_text(STATE.format(step=4000, time=4.0).rsplit("#", 1)[0])
+    (folder / "checkpoint" / "4000.restart").write_bytes(b"")
+    (folder / "checkpoint" / "next.state").write_text("variable ckpt_step equal 5000\n")
+    (folder / "checkpoint" / "3000.restart").unlink()  # and the 3000 pair lost its restart file
+    assert status.newest_checkpoint(folder) == (2000, pytest.approx(2.0))
+    row = status.flow_status(_case(), results, cwds=[])
+    assert row.state == "interrupted" and row.folder == folder and row.resume_s == pytest.approx(2.0)
+    line = status.describe(row)
+    assert "interrupted (resumes from t = 2 s on the next run); log silent for 60 min" in line
+    assert "last thermo line at t = 3.5 s" in line
+    assert status.report([row]).splitlines()[-1] == "0 done, 0 running, 1 interrupted, 0 waiting (of 1 LAMMPS runs)"
+
+
+def test_a_recent_log_is_running_and_no_checkpoint_means_starting_over(tmp_path):
+    results = tmp_path / "results"
+    _partial(results, checkpoints=[(2000, 2.0)], age_s=30.0)
+    row = status.flow_status(_case(), results, cwds=[])
+    assert row.state == "running" and row.progress.stage == "slope" and row.progress.silent_s < 60
+    _partial(results, case="h24_theta22", age_s=3600.0)  # killed before its first checkpoint
+    row = status.flow_status(_case("h24_theta22"), results, cwds=[])
+    assert row.state == "interrupted" and row.resume_s is None
+    assert "no checkpoint yet: starts over on the next run" in status.describe(row)
+    # a folder with checkpoints but no log (a resume being prepared when it was killed) is interrupted too
+    _partial(results, case="h12_theta20", checkpoints=[(1000, 1.0)], log=False)
+    assert status.flow_status(_case("h12_theta20"), results, cwds=[]).state == "interrupted"
+    # ... and one with neither a log nor a checkpoint is waiting
+    _partial(results, case="h24_theta20", log=False)
+    assert status.flow_status(_case("h24_theta20"), results, cwds=[]).state == "waiting"
+
+
+def test_the_silence_limit_grows_with_the_wall_time_between_thermo_lines():
+    p = status.Progress(1.0, 2.0, 0.1, 10.0, 0.0, line_wall_s=120.0)
+    assert status.quiet_limit(p) == pytest.approx(1200.0)
+    assert status.quiet_limit(status.Progress(1.0, 2.0, 0.1, 10.0, 0.0, line_wall_s=2.0)) == status.STALE_S
+    assert status.quiet_limit(None) == status.STALE_S
+
+
+def test_pids_in_and_process_cwds_on_a_fake_proc(tmp_path):
+    scratch = tmp_path / ".lammps.run-partial"
+    (scratch / "checkpoint").mkdir(parents=True)
+    proc = tmp_path / "proc"
+    for pid, cwd in ((11, scratch), (12, scratch / "checkpoint"), (13, tmp_path), (14, tmp_path / ".lammps.run-partial2")):
+        (proc / str(pid)).mkdir(parents=True)
+        os.symlink(cwd, proc / str(pid) / "cwd")
+    (proc / "self").mkdir()
+    (proc / "15").mkdir()  # a process whose cwd cannot be read
+    cwds = status.process_cwds(proc)
+    assert sorted(pid for pid, _ in cwds) == [11, 12, 13, 14]
+    assert status.pids_in(scratch, cwds) == [11, 12]
+
+
+def test_a_live_process_in_the_scratch_folder_is_running_whatever_the_log_age(tmp_path):
+    results = tmp_path / "results"
+    folder = _partial(results, checkpoints=[(2000, 2.0)], age_s=3600.0)
+    assert status.flow_status(_case(), results).state == "interrupted"  # nobody works there
+    sleeper = subprocess.Popen(["sleep", "30"], cwd=folder / "checkpoint", start_new_session=True)
+    try:
+        deadline = time.monotonic() + 10
+        while os.readlink(f"/proc/{sleeper.pid}/cwd") != str((folder / "checkpoint").resolve()):
+            assert time.monotonic() < deadline
+            time.sleep(0.05)
+        row = status.flow_status(_case(), results)  # reads the real /proc
+        assert row.state == "running" and sleeper.pid in row.pids
+        line = status.describe(row)
+        assert "slope: t = 3.5 s of at most 10 s" in line and "is LAMMPS still running" not in line
+        rows = {r.label: r for r in status.workflow_status(validate_config(CONFIG), results)}
+        assert rows["s/h12_theta22"].state == "running"
+    finally:
+        sleeper.kill()
+        sleeper.wait()
+    assert status.flow_status(_case(), results).state == "interrupted"

@@ -1,35 +1,77 @@
-"""Which LAMMPS runs of the configured workflow are done, running or waiting.
+"""Which LAMMPS runs of the configured workflow are done, running, interrupted or waiting.
 
     python -m analysis.dem.status [results_dir] [--configfile config/config.yaml]
     make status
 
 A run is *done* when its output exists (``results/<scene>/<case>/lammps/``, or
-``results/packings/<fidelity>/<packing>/settled.restart``), *running* while its
-scratch folder (``.lammps.run-*/``, ``.settled.restart.run-*/``, see
-:func:`analysis.dem.launch.run_deck`) holds a ``log.lammps``, and *waiting*
-otherwise.  For a running run the simulated time of the last thermo line of its
-log is set against its target, the sum of the deck's ``run`` commands times its
-``timestep`` (an upper bound: a run stops earlier when its stop condition is met,
-distance, steady state or rest), and the wall time left is estimated from the
-rate of simulated time per wall second over the log's recent thermo lines.  The
-wall time of a thermo line is recovered from LAMMPS's ``cpuremain`` column
-(``CPULeft`` = elapsed x steps left / steps done in the current ``run``); without
-two such lines ``cpuremain`` itself is the estimate.
+``results/packings/<fidelity>/<packing>/settled.restart``).  Otherwise its scratch
+folder (``.lammps.run-partial/``, ``.settled.restart.run-partial/``, see
+:func:`analysis.dem.launch.run_deck`) tells the rest; it outlives a killed run, so a
+folder with a ``log.lammps`` is not necessarily running:
+
+- *running*: a live process works in the folder (its ``/proc/<pid>/cwd`` is inside it:
+  LAMMPS, or ``mpirun`` and its ranks), whatever the age of the log; or, when no such
+  process is seen (a run on another node of a cluster), its log grew recently: within
+  :data:`STALE_S` or ten times the wall time between its recent thermo lines;
+- *interrupted*: no live process, a log silent for longer than that, and the folder
+  of a resumable run (``checkpoint/`` or ``resume.json``).  The next run of the rule
+  resumes from the newest whole ``checkpoint/<step>.state`` (its ``ckpt_time``), or
+  starts over when there is none;
+- *waiting*: no output and no such folder (or one without a log, a process or a
+  checkpoint).
+
+For a running run the simulated time of the last thermo line is set against a target.
+When the deck runs its stage in chunks (a checkpointed stage: ``run N post no`` in a
+``label``/``jump`` loop, ``lammps_inputs/checkpoint.lmp``) or one steady-detector block
+per ``run`` (``lammps_inputs/steady.lmp``), the target is the stage's step budget,
+``to_step`` x ``timestep`` of its ``LONGRUNOUT budget <stage> from_step ... to_step ...
+chunk ...`` line; later budgeted stages of the deck (the flat plane after the slope) are
+named with their upper bounds.  For other decks it is the sum of the deck's ``run``
+commands times its ``timestep``, as before.  Both are upper bounds: a run stops earlier
+when its stop condition is met (distance, steady state, rest).
+
+The wall time left is the simulated time left (the rest of the stage and every later
+stage, in full) over the rate of simulated time per wall second of the log's recent
+thermo lines, again an upper bound.  The wall time of a thermo line is LAMMPS's own:
+the ``Loop time`` of every finished ``run`` (chunk) before it plus, within the ``run``
+under way, what ``cpuremain`` implies (``CPULeft`` = elapsed x steps left / steps done
+in the current ``run``); without two such lines ``cpuremain`` itself is the estimate of
+an unchunked run.
 """
 from __future__ import annotations
 
 import argparse
+import os
+import re
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
+from analysis.dem.launch import CHECKPOINTS, KEY_FILE, LOG_BEFORE, read_state
 from analysis.scenes import Case, cases_from_config, load_config, packings_from_cases
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_CONFIG = ROOT / "config" / "config.yaml"
-RECENT_LINES = 5  # thermo lines over which the rate is measured
-STALE_S = 600.0  # a log silent for longer than this (and 10 thermo intervals) may belong to a dead run
+RECENT_LINES = 5  # thermo lines (wall-timed points) over which the rate is measured
+STALE_S = 300.0  # a log silent for longer than this (and 10 thermo intervals) belongs to a stopped run
+QUIET_LINES = 10  # ... and for longer than this many wall intervals between its recent thermo lines
+STATES = ("done", "running", "interrupted", "waiting")
+STAGE_ENDS = {"slope_end", "flat_end", "steady", "settled"}  # LONGRUNOUT markers printed when a stage ends
+
+_LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps")
+_BUDGET_LOG = re.compile(r"^LONGRUNOUT budget (\S+) from_step (\S+) to_step (\S+)(?: chunk (\S+))?")
+_BUDGET_DECK = re.compile(r'LONGRUNOUT budget (\w+) from_step ([^\s"]+) to_step ([^\s"]+)(?: chunk (\d+))?')
+
+
+@dataclass
+class Budget:
+    """The step budget of a stage run in chunks, from a ``LONGRUNOUT budget`` line of the log."""
+
+    name: str  # "slope", "flat", "steady" or "settle"
+    from_step: int
+    to_step: int
+    chunk: int | None  # steps per `run` (the last chunk may be shorter)
 
 
 @dataclass
@@ -37,53 +79,115 @@ class Progress:
     """Where a running LAMMPS run stands, from its deck and its log."""
 
     time_s: float | None  # simulated time of the last thermo line
-    target_s: float | None  # upper bound of the simulated time (all `run` commands)
+    target_s: float | None  # upper bound of the simulated time (of the stage, for a budgeted stage)
     rate: float | None  # simulated seconds per wall second over the recent lines
     left_s: float | None  # estimated wall seconds left (upper bound)
     silent_s: float  # wall seconds since the log last changed
+    stage: str | None = None  # the budgeted stage under way (None: an unchunked deck)
+    later: list[tuple[str, float]] = field(default_factory=list)  # later budgeted stages: (name, at most s)
+    line_wall_s: float | None = None  # mean wall seconds between the recent thermo lines
 
 
 @dataclass
 class RunStatus:
     kind: str  # "settle" or "flow"
     label: str  # "packings/<fidelity>/<packing>" or "<scene>/<case>"
-    state: str  # "done", "running" or "waiting"
-    folder: Path | None = None  # the scratch folder of a running run
+    state: str  # "done", "running", "interrupted" or "waiting"
+    folder: Path | None = None  # the scratch folder of a running or interrupted run
     progress: Progress | None = None
+    resume_s: float | None = None  # interrupted: simulated time of the checkpoint it resumes from
+    pids: list[int] = field(default_factory=list)  # live processes working in the scratch folder
 
+
+# ----- the deck -----------------------------------------------------------------------
 
 def deck_plan(deck_text: str) -> tuple[float | None, list[tuple[int, bool]]]:
-    """``timestep`` [s] of a rendered deck and its ``run`` commands as (N, upto)."""
+    """``timestep`` [s] of a rendered deck and its plain ``run`` commands as (N, upto).
+
+    The ``run N post no`` of a chunk loop (a checkpointed stage, a steady block) are left
+    out: their stage is described by its budget (:func:`deck_budgets`)."""
     dt, runs = None, []
     for line in deck_text.splitlines():
         words = line.split("#", 1)[0].split()
         if len(words) >= 2 and words[0] == "timestep":
             dt = float(words[1])
         elif len(words) >= 2 and words[0] == "run":
-            runs.append((int(float(words[1])), "upto" in words[2:]))
+            rest = words[2:]
+            if any(w == "post" and rest[i + 1:i + 2] == ["no"] for i, w in enumerate(rest)):
+                continue
+            runs.append((int(float(words[1])), "upto" in rest))
     return dt, runs
 
 
-def thermo_sections(log_text: str) -> list[dict]:
-    """Thermo output of a LAMMPS log: one section per ``run``, {"columns": [...], "rows": [[...], ...]}."""
+def deck_budgets(deck_text: str) -> list[tuple[str, int]]:
+    """The budgeted stages of a rendered deck in order, as (name, at most so many steps), from
+    its ``print "LONGRUNOUT budget <name> from_step A to_step B chunk C"`` commands (A and B are
+    numbers, or ``$(v_stage_end-N)`` and ``${stage_end}`` in a chunked stage of N steps)."""
+    out = []
+    for line in deck_text.splitlines():
+        if line.lstrip().startswith("#") or (m := _BUDGET_DECK.search(line)) is None:
+            continue
+        name, a, b = m.group(1), m.group(2), m.group(3)
+        if (n := re.fullmatch(r"\$\(v_stage_end-(\d+)\)", a)) is not None:
+            out.append((name, int(n.group(1))))
+        else:
+            try:
+                out.append((name, int(float(b)) - int(float(a))))
+            except ValueError:
+                continue
+    return out
+
+
+# ----- the log ------------------------------------------------------------------------
+
+def _budget(line: str) -> Budget | None:
+    m = _BUDGET_LOG.match(line)
+    if m is None:
+        return None
+    try:
+        chunk = int(float(m.group(4))) if m.group(4) else None
+        return Budget(m.group(1), int(float(m.group(2))), int(float(m.group(3))), chunk)
+    except ValueError:
+        return None
+
+
+def log_sections(log_text: str) -> tuple[list[dict], Budget | None]:
+    """Thermo output of a LAMMPS log, one section per ``run`` (chunk): {"columns", "rows",
+    "loop_s" (its ``Loop time``, None while it runs), "budget" (the stage budget it runs
+    under, None outside a chunked stage)}; and the budget under way at the end of the log."""
     sections: list[dict] = []
-    current = None
+    current, budget = None, None
     for line in log_text.splitlines():
+        if line.startswith("LONGRUNOUT "):
+            words = line.split()
+            if len(words) >= 2 and words[1] == "budget":
+                budget = _budget(line)
+            elif len(words) >= 2 and words[1] in STAGE_ENDS:
+                budget = None
+            continue
         words = line.split()
         if words and words[0] == "Step":
-            current = {"columns": words, "rows": []}
+            current = {"columns": words, "rows": [], "loop_s": None, "steps": None, "budget": budget}
             sections.append(current)
             continue
         if current is None or not words:
             continue
+        if (m := _LOOP.match(line)) is not None:
+            current["loop_s"], current["steps"] = float(m.group(1)), int(m.group(2))
+            current = None
+            continue
         if len(words) != len(current["columns"]):
-            current = None if line.startswith("Loop time") else current
             continue
         try:
             current["rows"].append([float(w) for w in words])
         except ValueError:  # a warning between thermo lines
             continue
-    return sections
+    return sections, budget
+
+
+def thermo_sections(log_text: str) -> list[dict]:
+    """Thermo output of a LAMMPS log: one section per ``run``, {"columns": [...], "rows": [[...], ...]}."""
+    return log_sections(log_text)[0]
 
 
 def _column(columns: list[str], *names: str) -> int | None:
@@ -94,91 +198,262 @@ def _column(columns: list[str], *names: str) -> int | None:
     return None
 
 
+def _run_ends(sections: list[dict], runs: list[tuple[int, bool]]) -> tuple[list[int | None], int | None, float]:
+    """The last step each section's ``run`` would reach (None: unknown); for the sections
+    outside a chunked stage, matched in order to the deck's plain ``run`` commands, also the
+    index of the last one and the steps left of the plain runs after it."""
+    ends: list[int | None] = []
+    k = -1
+    for sec in sections:
+        start = sec["rows"][0][_column(sec["columns"], "Step")]
+        b = sec["budget"]
+        if b is not None:
+            ends.append(min(start + b.chunk, b.to_step) if b.chunk else b.to_step)
+            continue
+        k += 1
+        if k < len(runs):
+            n, upto = runs[k]
+            ends.append(n if upto else start + n)
+        else:  # more sections than run commands: a deck this reader does not understand
+            ends.append(None)
+    later = 0.0
+    if 0 <= k < len(runs) and ends and sections[-1]["budget"] is None and ends[-1] is not None:
+        cursor = ends[-1]
+        for m, u in runs[k + 1:]:  # later runs in full (from where this one would end)
+            later += max(0, (m if u else cursor + m) - cursor)
+            cursor = m if u else cursor + m
+    return ends, (k if k >= 0 else None), later
+
+
+def _timed_points(sections: list[dict], ends: list[int | None], dt: float | None) -> list[tuple[float, float, int]]:
+    """(wall s, simulated s, section) of the log's thermo lines whose wall time is known: the
+    end of every finished ``run`` (the sum of the ``Loop time``s so far) and, in the ``run``
+    under way, each line whose ``cpuremain`` gives its elapsed time."""
+    points: list[tuple[float, float]] = []
+    wall = 0.0
+    for j, sec in enumerate(sections):
+        cols, rows = sec["columns"], sec["rows"]
+        i_step, i_time = _column(cols, "Step"), _column(cols, "Time")
+        i_left = _column(cols, "CPULeft", "cpuremain")
+
+        def sim(row):
+            return row[i_time] if i_time is not None else (row[i_step] * dt if dt else None)
+
+        if sec["loop_s"] is not None:
+            wall += sec["loop_s"]
+            t_end, behind = sim(rows[-1]), rows[0][i_step] + sec["steps"] - rows[-1][i_step]
+            if t_end is not None and behind and dt:  # no thermo line at the run's last step
+                t_end += behind * dt
+            if t_end is not None:
+                points.append((wall, t_end, j))
+            continue
+        if j != len(sections) - 1 or i_left is None or ends[j] is None:
+            continue  # only the run under way has no Loop time yet
+        start, end = rows[0][i_step], ends[j]
+        for row in rows:
+            done, remaining = row[i_step] - start, end - row[i_step]
+            if done > 0 and remaining > 0 and row[i_left] > 0 and sim(row) is not None:
+                points.append((wall + row[i_left] * done / remaining, sim(row), j))
+    return points
+
+
 def progress(deck_text: str, log_text: str, silent_s: float = 0.0) -> Progress:
     """Simulated time, target and wall time left of a run from its deck and its (partial) log."""
     dt, runs = deck_plan(deck_text)
-    sections = [s for s in thermo_sections(log_text) if s["rows"]]
+    stages = deck_budgets(deck_text)
+    all_sections, budget = log_sections(log_text)
+    sections = [s for s in all_sections if s["rows"]]
+    if budget is None and sections and sections[-1]["budget"] is not None:
+        budget = sections[-1]["budget"]  # its stage just ended (a stop marker): nothing left of it
+        stage_over = True
+    else:
+        stage_over = False
+
     if not sections:
-        target = dt * sum(n for n, upto in runs if not upto) if dt and runs else None
-        return Progress(None, target, None, None, silent_s)
-    k = len(sections) - 1  # the run command under way
-    sec = sections[k]
-    i_step = _column(sec["columns"], "Step")
-    i_time = _column(sec["columns"], "Time")
+        if budget is not None:
+            target = budget.to_step * dt if dt else None
+        elif stages:
+            target = dt * sum(n for _, n in stages) if dt else None
+        else:
+            target = dt * sum(n for n, upto in runs if not upto) if dt and runs else None
+        return Progress(None, target, None, None, silent_s, stage=budget.name if budget else None,
+                        later=_later(stages, budget, dt))
+
+    sec = sections[-1]
+    i_step, i_time = _column(sec["columns"], "Step"), _column(sec["columns"], "Time")
     i_left = _column(sec["columns"], "CPULeft", "cpuremain")
-    rows = sec["rows"]
-    step_now = rows[-1][i_step]
-    time_now = rows[-1][i_time] if i_time is not None else (step_now * dt if dt else None)
-    start = rows[0][i_step]
-    # steps left: the rest of this run, then every later run in full
-    if k < len(runs):
-        n, upto = runs[k]
-        end = n if upto else start + n
-        steps_left, cursor = max(0.0, end - step_now), end
-        for m, u in runs[k + 1:]:  # later runs in full (from where this one would end)
-            steps_left += max(0, (m if u else cursor + m) - cursor)
-            cursor = m if u else cursor + m
+    step_now = sec["rows"][-1][i_step]
+    time_now = sec["rows"][-1][i_time] if i_time is not None else (step_now * dt if dt else None)
+    ends, k, later_steps = _run_ends(sections, runs)
+
+    later = _later(stages, budget, dt)
+    if budget is not None:  # a chunked stage (or one steady block per run)
+        target = budget.to_step * dt if dt else None
+        stage_left = 0.0 if stage_over else max(0.0, budget.to_step - step_now) * dt if dt else None
+        sim_left = stage_left + sum(s for _, s in later) if stage_left is not None else None
+    elif k is not None and ends[-1] is not None:
+        steps_left = max(0.0, ends[-1] - step_now) + later_steps
         target = time_now + steps_left * dt if dt and time_now is not None else None
-    else:  # more thermo sections than run commands: a deck this reader does not understand
-        end, steps_left, target = None, None, None
-    # wall time of each line of this run, from cpuremain = elapsed * (end - step) / (step - start)
-    walls = []
-    if i_left is not None and end is not None:
-        for row in rows:
-            done, remaining = row[i_step] - start, end - row[i_step]
-            if done > 0 and remaining > 0 and row[i_left] > 0:
-                walls.append((row[i_left] * done / remaining, row[i_time] if i_time is not None else row[i_step] * dt))
-    rate = None
-    recent = walls[-RECENT_LINES:]
+        sim_left = steps_left * dt if dt else None
+    else:
+        target, sim_left = None, None
+
+    points = _timed_points(sections, ends, dt)
+    # the rate of the stage under way (its runs, from the end of the run before them), if it has two points
+    first = len(sections) - 1
+    while sec["budget"] is not None and first > 0 and sections[first - 1]["budget"] == sec["budget"]:
+        first -= 1
+    if len([pt for pt in points if pt[2] >= first - 1]) >= 2:
+        points = [pt for pt in points if pt[2] >= first - 1]
+    if len(points) < 2 and budget is not None and sec["loop_s"] is None:
+        # the first chunk under way: its start is a wall-timed point too
+        row0 = sec["rows"][0]
+        start_wall = sum(s["loop_s"] or 0.0 for s in sections[:-1])
+        t0 = row0[i_time] if i_time is not None else (row0[i_step] * dt if dt else None)
+        if t0 is not None:
+            points.insert(0, (start_wall, t0, len(sections) - 1))
+    recent = points[-RECENT_LINES:]
+    rate, line_wall = None, None
     if len(recent) >= 2 and recent[-1][0] > recent[0][0]:
         rate = (recent[-1][1] - recent[0][1]) / (recent[-1][0] - recent[0][0])
-    if rate and rate > 0 and steps_left is not None and dt:
-        left = steps_left * dt / rate
-    elif i_left is not None:  # LAMMPS's own estimate for the current run command
-        left = rows[-1][i_left]
+        line_wall = (recent[-1][0] - recent[0][0]) / (len(recent) - 1)
+    if rate and rate > 0 and sim_left is not None:
+        left = sim_left / rate
+    elif budget is None and i_left is not None:  # LAMMPS's own estimate for the current run command
+        left = sec["rows"][-1][i_left]
     else:
         left = None
     if left is not None:
         left = max(0.0, left - silent_s)
-    return Progress(time_now, target, rate, left, silent_s)
+    return Progress(time_now, target, rate, left, silent_s, stage=budget.name if budget else None,
+                    later=later, line_wall_s=line_wall)
 
 
-def _scratch(parent: Path, pattern: str) -> Path | None:
-    """The scratch folder of ``pattern`` under ``parent`` whose log changed last (None if no log)."""
-    logs = [p / "log.lammps" for p in parent.glob(pattern) if (p / "log.lammps").exists()]
-    return max(logs, key=lambda p: p.stat().st_mtime).parent if logs else None
+def _later(stages: list[tuple[str, int]], budget: Budget | None, dt: float | None) -> list[tuple[str, float]]:
+    """The budgeted stages of the deck after the one under way, with their upper bounds [s]."""
+    if budget is None or not dt:
+        return []
+    names = [name for name, _ in stages]
+    if budget.name not in names:
+        return []
+    return [(name, n * dt) for name, n in stages[names.index(budget.name) + 1:]]
 
 
-def _running(kind: str, label: str, folder: Path, deck_name: str, now: float) -> RunStatus:
-    log = folder / "log.lammps"
-    deck = folder / deck_name
-    silent = max(0.0, now - log.stat().st_mtime)
-    prog = progress(deck.read_text(errors="replace") if deck.exists() else "", log.read_text(errors="replace"),
-                    silent)
-    return RunStatus(kind, label, "running", folder, prog)
+# ----- the scratch folder -------------------------------------------------------------
+
+def process_cwds(proc: Path = Path("/proc")) -> list[tuple[int, Path]]:
+    """(pid, working directory) of every process whose ``/proc/<pid>/cwd`` can be read
+    (other users' processes cannot: they are not seen)."""
+    out = []
+    try:
+        entries = list(proc.iterdir())
+    except OSError:  # no /proc (not Linux)
+        return out
+    for entry in entries:
+        if not entry.name.isdigit() or int(entry.name) == os.getpid():
+            continue
+        try:
+            out.append((int(entry.name), Path(os.readlink(entry / "cwd"))))
+        except OSError:  # gone meanwhile, a zombie, or not ours to read
+            continue
+    return out
 
 
-def packing_status(case: Case, results: Path, now: float | None = None) -> RunStatus:
-    """Settling of the packing of ``case``."""
-    folder = results / "packings" / case.fidelity / case.packing
+def pids_in(folder: Path, cwds: list[tuple[int, Path]]) -> list[int]:
+    """PIDs of the processes (of ``cwds``) working in ``folder`` or a folder inside it."""
+    here = Path(folder).resolve()
+    return sorted(pid for pid, cwd in cwds if cwd == here or here in cwd.parents)
+
+
+def newest_checkpoint(folder: Path) -> tuple[int, float] | None:
+    """(step, ckpt_time) of the newest whole ``checkpoint/<step>.state`` of a scratch folder
+    whose restart file exists (what the next run resumes from; the launcher also has LAMMPS
+    read the restart file, which this does not)."""
+    ckpt = Path(folder) / CHECKPOINTS
+    steps = sorted((int(p.stem) for p in ckpt.glob("*.state") if p.stem.isdigit()), reverse=True)
+    for step in steps:
+        try:
+            state = read_state(ckpt / f"{step}.state")
+            if int(state["ckpt_step"]) == step and (ckpt / f"{step}.restart").exists():
+                return step, float(state["ckpt_time"])
+        except (OSError, ValueError, KeyError):
+            continue
+    return None
+
+
+def _log(folder: Path) -> Path | None:
+    """The log of the run in ``folder``: ``log.lammps``, or the earlier runs' log of a run
+    being resumed (``log.before.lammps``, before LAMMPS writes a new ``log.lammps``)."""
+    for name in ("log.lammps", LOG_BEFORE):
+        if (folder / name).is_file():
+            return folder / name
+    return None
+
+
+def _scratch(parent: Path, pattern: str, cwds: list[tuple[int, Path]]) -> tuple[Path, list[int]] | None:
+    """The scratch folder of ``pattern`` under ``parent`` that says most about the run: one a
+    live process works in, else the one whose log changed last, else one with a checkpoint
+    (None if no folder has a log, a live process or a checkpoint), and its live pids."""
+    best, best_key = None, None
+    for folder in parent.glob(pattern):
+        if not folder.is_dir():
+            continue
+        pids, log = pids_in(folder, cwds), _log(folder)
+        if not pids and log is None and newest_checkpoint(folder) is None:
+            continue
+        key = (bool(pids), log is not None, (log or folder).stat().st_mtime)
+        if best_key is None or key > best_key:
+            best, best_key = (folder, pids), key
+    return best
+
+
+def quiet_limit(prog: Progress | None) -> float:
+    """Wall seconds of silence after which a log belongs to a stopped run: :data:`STALE_S`, or
+    :data:`QUIET_LINES` wall intervals between its recent thermo lines if that is longer."""
+    lines = prog.line_wall_s if prog is not None and prog.line_wall_s else 0.0
+    return max(STALE_S, QUIET_LINES * lines)
+
+
+def folder_status(kind: str, label: str, folder: Path, deck_name: str, now: float,
+                  pids: list[int] | None = None) -> RunStatus:
+    """Running or interrupted: the run of the scratch ``folder`` (``pids``: live processes in it)."""
+    pids = list(pids or [])
+    log, deck = _log(folder), folder / deck_name
+    prog = None
+    if log is not None:
+        silent = max(0.0, now - log.stat().st_mtime)
+        prog = progress(deck.read_text(errors="replace") if deck.exists() else "", log.read_text(errors="replace"),
+                        silent)
+    resumable = (folder / CHECKPOINTS).is_dir() or (folder / KEY_FILE).exists()
+    if pids or (prog is not None and prog.silent_s <= quiet_limit(prog)) or not resumable:
+        return RunStatus(kind, label, "running", folder, prog, pids=pids)
+    ckpt = newest_checkpoint(folder)
+    return RunStatus(kind, label, "interrupted", folder, prog, resume_s=ckpt[1] if ckpt else None)
+
+
+def packing_status(case: Case, results: Path, now: float | None = None,
+                   cwds: list[tuple[int, Path]] | None = None) -> RunStatus:
+    """Settling of the packing of ``case`` (``cwds``: :func:`process_cwds`, read if not given)."""
+    folder = Path(results) / "packings" / case.fidelity / case.packing
     label = f"packings/{case.fidelity}/{case.packing}"
     if (folder / "settled.restart").exists():
         return RunStatus("settle", label, "done")
-    scratch = _scratch(folder, ".settled.restart.run-*")
-    if scratch is not None:
-        return _running("settle", label, scratch, "in.settle.lmp", time.time() if now is None else now)
+    found = _scratch(folder, ".settled.restart.run-*", process_cwds() if cwds is None else cwds)
+    if found is not None:
+        return folder_status("settle", label, found[0], "in.settle.lmp", time.time() if now is None else now, found[1])
     return RunStatus("settle", label, "waiting")
 
 
-def flow_status(case: Case, results: Path, now: float | None = None) -> RunStatus:
-    """The flow run (slope [+ flat]) of ``case``."""
-    folder = results / case.scene / case.name
+def flow_status(case: Case, results: Path, now: float | None = None,
+                cwds: list[tuple[int, Path]] | None = None) -> RunStatus:
+    """The flow run (slope [+ flat]) of ``case`` (``cwds``: :func:`process_cwds`, read if not given)."""
+    folder = Path(results) / case.scene / case.name
     label = f"{case.scene}/{case.name}"
     if (folder / "lammps").is_dir():
         return RunStatus("flow", label, "done")
-    scratch = _scratch(folder, ".lammps.run-*")
-    if scratch is not None:
-        return _running("flow", label, scratch, "in.flow.lmp", time.time() if now is None else now)
+    found = _scratch(folder, ".lammps.run-*", process_cwds() if cwds is None else cwds)
+    if found is not None:
+        return folder_status("flow", label, found[0], "in.flow.lmp", time.time() if now is None else now, found[1])
     return RunStatus("flow", label, "waiting")
 
 
@@ -186,9 +461,12 @@ def workflow_status(config: dict, results, now: float | None = None) -> list[Run
     """Every LAMMPS run of ``config`` (validated): packings first, then cases, in config order."""
     results = Path(results)
     cases = cases_from_config(config)
-    out = [packing_status(c, results, now) for c in packings_from_cases(cases).values()]
-    return out + [flow_status(c, results, now) for c in cases]
+    cwds = process_cwds()
+    out = [packing_status(c, results, now, cwds) for c in packings_from_cases(cases).values()]
+    return out + [flow_status(c, results, now, cwds) for c in cases]
 
+
+# ----- the report ---------------------------------------------------------------------
 
 def _duration(seconds: float) -> str:
     seconds = float(seconds)
@@ -202,22 +480,41 @@ def _duration(seconds: float) -> str:
 
 
 def describe(status: RunStatus) -> str:
-    """One line: label, state and, for a running run, its progress and the time left."""
-    text = f"{status.label:<40} {status.state:<8}"
+    """One line: label, state and, for a running run, its progress and the time left; for an
+    interrupted one, where the next run resumes."""
+    text = f"{status.label:<40} {status.state:<11}"
     p = status.progress
+    if status.state == "interrupted":
+        if status.resume_s is not None:
+            text += f" (resumes from t = {status.resume_s:.4g} s on the next run)"
+        else:
+            text += " (no checkpoint yet: starts over on the next run)"
+        if p is not None:
+            text += f"; log silent for {_duration(p.silent_s)}"
+            if p.time_s is not None:
+                text += f", last thermo line at t = {p.time_s:.4g} s"
+        return text
     if p is None:
+        if status.pids:
+            text += f" started, no log yet (pid {', '.join(map(str, status.pids))})"
         return text.rstrip()
+    if p.stage:
+        text += f" {p.stage}:"
     if p.time_s is None:
         text += " started, no thermo line yet"
+        if p.target_s:
+            text += f" (at most {p.target_s:.4g} s)"
     elif p.target_s:
         text += f" t = {p.time_s:.4g} s of at most {p.target_s:.4g} s ({100 * p.time_s / p.target_s:.0f} %)"
     else:
         text += f" t = {p.time_s:.4g} s"
+    for name, seconds in p.later:
+        text += f", then {name} (at most {seconds:.4g} s)"
     if p.left_s is not None:
-        text += f", at most ~{_duration(p.left_s)} left"
+        text += f"; at most ~{_duration(p.left_s)} left"
         if p.rate:
             text += f" ({p.rate:.3g} simulated s per wall s)"
-    if p.silent_s > STALE_S:
+    if not status.pids and p.silent_s > quiet_limit(p):
         text += f"; log silent for {_duration(p.silent_s)}: is LAMMPS still running?"
     return text
 
@@ -225,7 +522,10 @@ def describe(status: RunStatus) -> str:
 def report(statuses: list[RunStatus]) -> str:
     """The table printed by ``python -m analysis.dem.status``, with a count per state."""
     lines = [describe(s) for s in statuses]
-    counts = {state: sum(s.state == state for s in statuses) for state in ("done", "running", "waiting")}
+    if any(s.state == "running" and s.progress is not None and s.progress.left_s is not None for s in statuses):
+        lines.append("(times left are upper bounds: a run ends earlier when its stop condition — distance, "
+                     "steady state, rest — is met)")
+    counts = {state: sum(s.state == state for s in statuses) for state in STATES}
     lines.append(", ".join(f"{n} {state}" for state, n in counts.items()) + f" (of {len(statuses)} LAMMPS runs)")
     return "\n".join(lines)
 
