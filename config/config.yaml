@@ -65,7 +65,7 @@ scenes:
     # times T (28 s at 24 d, 78 s at 48 d), drift below steady_tol (lammps_inputs/README.md).
     # Above ~22 deg a 24-48 d layer keeps accelerating for minutes (no steady state).
     steady_tol: 0.02
-    duration_s: 260
+    duration_s: 320    # measured stops: 64-98 s at 24 d, 126-231 s at 48 d
     h_d: [24, 48]
     theta: [17, 19, 21]
     width_d: [48]

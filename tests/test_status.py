@@ -2,9 +2,7 @@
 (checkpointed) and steady decks, interrupted runs with checkpoints, a live process."""
 import json
 import os
-import signal
 import subprocess
-import sys
 import time
 
 import pytest
@@ -170,13 +168,18 @@ def test_command_line(tmp_path, capsys):
 
 # ----- chunked and steady decks -------------------------------------------------------
 
-def _chunk(start, n, wall_per_step=0.002, done=True, rows_at=(), dt=0.001):
+def _chunk(start, n, wall_per_step=0.002, done=True, rows_at=(), dt=0.001, halted_at=None):
     """The log of one `run n post no` from step ``start``: its thermo lines (the first, those at
-    ``rows_at`` with cpuremain = elapsed * left / done, the last) and, when done, its Loop time."""
+    ``rows_at`` with cpuremain = elapsed * left / done, the last) and, when done, its Loop time.
+    ``halted_at``: a fix halt stopped it there (LAMMPS prints no thermo line at that step)."""
     lines = [HEADER, f"{start:10d}   {start * dt:<12.6g}   0.1   0.2   0.3   0"]
     for step in rows_at:
         lines.append(f"{step:10d}   {step * dt:<12.6g}   0.1   0.2   0.3   {wall_per_step * (start + n - step):g}")
-    if done:
+    if halted_at is not None:
+        lines += [f"Fix halt condition for fix-id slope_end met on step {halted_at} with value 1",
+                  f"Loop time of {wall_per_step * (halted_at - start):g} on 1 procs for {halted_at - start} steps "
+                  f"with 209 atoms", ""]
+    elif done:
         end = start + n
         lines += [f"{end:10d}   {end * dt:<12.6g}   0.1   0.2   0.3   0",
                   f"Loop time of {wall_per_step * n:g} on 1 procs for {n} steps with 209 atoms", ""]
@@ -207,7 +210,7 @@ def test_second_stage_of_a_chunked_deck_has_its_own_budget():
     log = [_budget("slope", 0, 10000)]
     for start in range(0, 6000, 1000):
         log += _chunk(start, 1000)
-    log += _chunk(6000, 200, wall_per_step=0.002)  # the slope's stop fired 200 steps into a chunk
+    log += _chunk(6000, 1000, halted_at=6200)  # the slope's stop fired 200 steps into a chunk
     log += ["LONGRUNOUT slope_end step 6200 time 6.2 x_com 2.0 v_com 1.0 ke 0.5 stage 1", _budget("flat", 6200, 11200)]
     log += _chunk(6200, 1000, wall_per_step=0.004) + _chunk(7200, 1000, done=False, rows_at=[7500, 7800],
                                                              wall_per_step=0.004)
@@ -220,6 +223,14 @@ def test_second_stage_of_a_chunked_deck_has_its_own_budget():
     between = "\n".join(log[:log.index(_budget("flat", 6200, 11200)) + 1])
     p = status.progress(CHUNKED, between)
     assert p.stage == "flat" and p.target_s == pytest.approx(11.2) and p.time_s == pytest.approx(6.2)
+    # the flat stage's stop came (no thermo line at that step): LAMMPS is finishing
+    ended = log[:-3] + ["Fix halt condition for fix-id flat_end met on step 8100 with value 1",
+                        "Loop time of 3.6 on 1 procs for 900 steps with 209 atoms", "",
+                        "LONGRUNOUT flat_end step 8100 time 8.1 x_com 2.5 v_com 0.004 ke 0.001 stage 2"]
+    p = status.progress(CHUNKED, "\n".join(ended))
+    assert p.ended and p.stage == "flat" and p.time_s == pytest.approx(8.1) and p.left_s == 0.0
+    assert status.describe(status.RunStatus("flow", "s/c", "running", progress=p)).endswith(
+        "flat: stopped at t = 8.1 s (at most 11.2 s), finishing")
 
 
 def test_steady_deck_one_block_per_run_and_a_resumed_first_chunk():
@@ -366,6 +377,7 @@ def test_a_live_process_in_the_scratch_folder_is_running_whatever_the_log_age(tm
         assert row.state == "running" and sleeper.pid in row.pids
         line = status.describe(row)
         assert "slope: t = 3.5 s of at most 10 s" in line and "is LAMMPS still running" not in line
+        assert f"log silent for 60 min, but pid {sleeper.pid} works in its folder" in line
         rows = {r.label: r for r in status.workflow_status(validate_config(CONFIG), results)}
         assert rows["s/h12_theta22"].state == "running"
     finally:

@@ -86,6 +86,7 @@ class Progress:
     stage: str | None = None  # the budgeted stage under way (None: an unchunked deck)
     later: list[tuple[str, float]] = field(default_factory=list)  # later budgeted stages: (name, at most s)
     line_wall_s: float | None = None  # mean wall seconds between the recent thermo lines
+    ended: bool = False  # the stage's stop came (its LONGRUNOUT marker): LAMMPS is finishing the stage
 
 
 @dataclass
@@ -284,10 +285,14 @@ def progress(deck_text: str, log_text: str, silent_s: float = 0.0) -> Progress:
     i_left = _column(sec["columns"], "CPULeft", "cpuremain")
     step_now = sec["rows"][-1][i_step]
     time_now = sec["rows"][-1][i_time] if i_time is not None else (step_now * dt if dt else None)
+    stop = _last_stop(log_text)  # the time of a stop (fix halt prints no thermo line there)
+    if stop is not None and (time_now is None or stop > time_now):
+        time_now = stop
     ends, k, later_steps = _run_ends(sections, runs)
 
     later = _later(stages, budget, dt)
     if budget is not None:  # a chunked stage (or one steady block per run)
+        step_now = max(step_now, budget.from_step)  # (its budget printed, no thermo line of it yet)
         target = budget.to_step * dt if dt else None
         stage_left = 0.0 if stage_over else max(0.0, budget.to_step - step_now) * dt if dt else None
         sim_left = stage_left + sum(s for _, s in later) if stage_left is not None else None
@@ -326,7 +331,19 @@ def progress(deck_text: str, log_text: str, silent_s: float = 0.0) -> Progress:
     if left is not None:
         left = max(0.0, left - silent_s)
     return Progress(time_now, target, rate, left, silent_s, stage=budget.name if budget else None,
-                    later=later, line_wall_s=line_wall)
+                    later=later, line_wall_s=line_wall, ended=stage_over)
+
+
+def _last_stop(log_text: str) -> float | None:
+    """``time`` of the last ``LONGRUNOUT slope_end|flat_end|steady|settled ... time T`` line."""
+    for line in reversed(log_text.splitlines()):
+        words = line.split()
+        if line.startswith("LONGRUNOUT ") and len(words) >= 2 and words[1] in STAGE_ENDS:
+            try:
+                return float(words[words.index("time") + 1])
+            except (ValueError, IndexError):
+                return None
+    return None
 
 
 def _later(stages: list[tuple[str, int]], budget: Budget | None, dt: float | None) -> list[tuple[str, float]]:
@@ -504,6 +521,10 @@ def describe(status: RunStatus) -> str:
         text += " started, no thermo line yet"
         if p.target_s:
             text += f" (at most {p.target_s:.4g} s)"
+    elif p.ended:
+        text += f" stopped at t = {p.time_s:.4g} s" + (f" (at most {p.target_s:.4g} s)" if p.target_s else "")
+        if not p.later:
+            return text + ", finishing"
     elif p.target_s:
         text += f" t = {p.time_s:.4g} s of at most {p.target_s:.4g} s ({100 * p.time_s / p.target_s:.0f} %)"
     else:
@@ -514,8 +535,12 @@ def describe(status: RunStatus) -> str:
         text += f"; at most ~{_duration(p.left_s)} left"
         if p.rate:
             text += f" ({p.rate:.3g} simulated s per wall s)"
-    if not status.pids and p.silent_s > quiet_limit(p):
-        text += f"; log silent for {_duration(p.silent_s)}: is LAMMPS still running?"
+    if p.silent_s > quiet_limit(p):
+        if status.pids:
+            text += (f"; log silent for {_duration(p.silent_s)}, but pid {', '.join(map(str, status.pids))} "
+                     f"works in its folder")
+        else:
+            text += f"; log silent for {_duration(p.silent_s)}: is LAMMPS still running?"
     return text
 
 
