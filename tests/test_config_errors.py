@@ -58,12 +58,12 @@ BROKEN = [
     ("restitution model without e", _set("material.damping", "coeff_restitution"), "material.restitution",
      stability.validate_config),
     ("unstable time step", _set("fidelities.f.dt_factor", 400), "dt_factor = 400", stability.validate_config),
-    ("months of CPU", _expensive, "scenes.slope (case h96)", budget.validate_config),
+    ("months of CPU", _expensive, "scenes.slope (case h96)", stability.validate_config),
 ]
 
 
 def test_the_base_config_is_valid():
-    budget.validate_config(copy.deepcopy(BASE))
+    stability.validate_config(copy.deepcopy(BASE))
 
 
 @pytest.mark.parametrize("what, mutate, key, validator", BROKEN, ids=[b[0] for b in BROKEN])
@@ -75,7 +75,7 @@ def test_broken_config_is_refused_naming_the_key(what, mutate, key, validator):
     assert key in str(err.value), f"{what}: the message does not name {key!r}:\n{err.value}"
     # the complete check (what the workflow runs) refuses it too, with the same key
     with pytest.raises(ValueError) as err:
-        budget.validate_config(config)
+        stability.validate_config(config)
     assert key in str(err.value)
 
 
@@ -83,7 +83,7 @@ def test_the_cost_refusal_gives_the_predicted_time_and_the_keys_that_drive_it():
     config = copy.deepcopy(BASE)
     _expensive(config)
     with pytest.raises(ConfigError) as err:
-        budget.validate_config(config)
+        stability.validate_config(config)
     text = str(err.value)
     for word in ("CPU-days", "h_d = 96", "width_d = 96", "duration_s = 20000 s", "dt_factor = 1", "allow_expensive"):
         assert word in text, word
@@ -94,7 +94,7 @@ def test_allow_expensive_runs_it_with_a_warning(capsys):
     _expensive(config)
     config["allow_expensive"] = True
     with pytest.warns(UserWarning, match="CPU-days"):
-        budget.validate_config(config)
+        stability.validate_config(config)
     assert "WARNING (allow_expensive: true)" in capsys.readouterr().err
 
 

@@ -10,12 +10,9 @@ the scene, the case, the keys that drive the cost and the predicted time, unless
 """
 from __future__ import annotations
 
-import sys
-import warnings
-
 from analysis.dem.contact import time_step
 from analysis.dem.cost import cpu_seconds, predicted_atoms
-from analysis.scenes import Case, ConfigError, cases_from_config
+from analysis.scenes import Case, refuse_or_warn
 
 # 30 CPU-days: the paper's own fidelity (config/paper.yaml) needs at most ~1.1
 # CPU-days per case; a month of CPU for one run is beyond any plan of this project.
@@ -39,23 +36,7 @@ def check_budget(config: dict, cases) -> list[str]:
     """Cases predicted above :data:`MAX_CPU_DAYS`; raises :class:`ConfigError` unless ``allow_expensive``."""
     problems = [f"scenes.{c.scene} (case {c.name}): {describe_cost(c)} > {MAX_CPU_DAYS:g} CPU-days"
                 for c in cases if cpu_seconds(c, "flow") > MAX_CPU_DAYS * DAY_S]
-    if problems and not config.get("allow_expensive", False):
-        raise ConfigError("cases predicted to run for more than a month of CPU (cost model analysis.dem.cost):\n  - "
-                          + "\n  - ".join(problems)
-                          + "\n(shorten duration_s / flat_max_s, thin h_d or width_d, raise dt_factor; "
-                            "or set allow_expensive: true to run them anyway)")
-    for text in problems:
-        message = f"WARNING (allow_expensive: true): {text}"
-        warnings.warn(message, stacklevel=2)
-        print(message, file=sys.stderr)
-    return problems
-
-
-def validate_config(config: dict) -> dict:
-    """Every check of a config before anything runs: :func:`analysis.dem.stability.validate_config`
-    (schema, semantics, numerical stability), then :func:`check_budget`."""
-    from analysis.dem.stability import validate_config as validate_numerics
-
-    config = validate_numerics(config)
-    check_budget(config, cases_from_config(config))
-    return config
+    return refuse_or_warn(config, problems, "cases predicted to run for more than a month of CPU "
+                          "(cost model analysis.dem.cost)",
+                          "shorten duration_s / flat_max_s, thin h_d or width_d, raise dt_factor; or ",
+                          "allow_expensive")

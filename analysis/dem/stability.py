@@ -28,6 +28,8 @@ import json
 import math
 from pathlib import Path
 
+from analysis.scenes import refuse_or_warn
+
 G = 9.81
 RAYLEIGH_DT_FACTOR = 21.6  # Rayleigh step of the smallest grain (0.8 d, nu = 0.235) / paper step
 MAP_FILE = Path(__file__).resolve().parents[2] / "bench" / "results" / "stability_map.json"
@@ -173,9 +175,6 @@ def check_cases(config: dict, cases) -> list[str]:
     Returns the problems found; raises ValueError naming the scene, fidelity and
     offending values unless ``allow_unstable: true``, in which case it warns loudly.
     """
-    import sys
-    import warnings
-
     problems: list[str] = []
     seen = set()
     for case in cases:
@@ -190,15 +189,8 @@ def check_cases(config: dict, cases) -> list[str]:
             where = f"h_d = {case.h_d:g}"
             where += "".join(f", {k} = {case.material[k]:g}" for k in ("d", "g") if case.material[k] != config.get("material", {}).get(k, case.material[k]))
             problems.append(f"scenes.{case.scene} (fidelity '{case.fidelity}', {where}): {text}")
-    if problems and not config.get("allow_unstable", False):
-        raise ValueError("numerical settings outside the measured stable region:\n  - "
-                         + "\n  - ".join(problems)
-                         + "\n(set allow_unstable: true to run them anyway, with a warning)")
-    for text in problems:
-        message = f"WARNING (allow_unstable: true): {text}"
-        warnings.warn(message, stacklevel=2)
-        print(message, file=sys.stderr)
-    return problems
+    return refuse_or_warn(config, problems, "numerical settings outside the measured stable region", "",
+                          "allow_unstable")
 
 
 def validate_config(config: dict) -> dict:
