@@ -14,8 +14,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent / "fixtures"))
 
 import theory  # noqa: E402
 from analysis.science import calibration as cal  # noqa: E402
-from analysis.science.models import PAPER, SLIP, load_model, load_models  # noqa: E402
-from make_fixtures import D, G, NU_SETTLED, RHO_P, TRUE_RHEOLOGY, TRUE_SLIP, TRUE_SLIP_D, steady_case  # noqa: E402
+from analysis.science.models import PAPER, SLIP, SLIP_PROP, Model, load_model, load_models, slip_share  # noqa: E402
+from make_fixtures import (  # noqa: E402
+    D, G, NU_SETTLED, RHO_P, TRUE_RHEOLOGY, TRUE_SLIP, TRUE_SLIP_D, flowing_h, settled_h, steady_case)
 
 THETAS = (17.0, 18.0, 19.0, 20.0, 22.0)
 
@@ -247,7 +248,11 @@ def test_rheology_json_carries_both_models_with_covariance(tmp_path):
                 "saturating", "linear_range_I", "groups", "cases", "settings"):
         assert key in j, key
     assert j["default_model"] == "paper" and j["slip_length_d"] == 0.0 and j["n_seeds"] == [2]
-    assert set(j["models"]) == {"paper", "slip", "slip_first_layer"}
+    assert set(j["models"]) == {"paper", "slip", "slip_first_layer", "slip_proportional"}
+    assert j["models"]["slip_proportional"]["parameters"] == ["mu0", "beta", "nu", "slip_ratio"]
+    assert j["models"]["slip_proportional"]["slip_law"] == "proportional"
+    assert np.shape(j["models"]["slip_proportional"]["cov"]) == (4, 4)
+    assert j["figure_slip_model"] == "slip" and j["slip_model_choice"]["n_thicknesses"] == 1  # one h: constant ℓ kept
     assert j["models"]["paper"]["parameters"] == ["mu0", "beta", "nu"]
     assert j["models"]["slip"]["parameters"] == ["mu0", "beta", "nu", "slip_length_d"]
     assert np.shape(j["models"]["slip"]["cov"]) == (4, 4) and np.shape(j["models"]["paper"]["cov"]) == (3, 3)
@@ -261,6 +266,13 @@ def test_rheology_json_carries_both_models_with_covariance(tmp_path):
     np.testing.assert_allclose(models[SLIP].cov, c.models[SLIP].cov)
     with pytest.raises(KeyError, match="no model"):
         load_model(p, "nonsense")
+    # the proportional law needs the flowing thickness (d from the file's settings)
+    lam = c.models[SLIP_PROP].params["slip_ratio"]
+    rp = cal.load_rheology(p, SLIP_PROP, h_flow=2.5)
+    assert rp.slip_length_d == pytest.approx(lam * 2.5 / D)
+    with pytest.raises(ValueError, match="h_flow"):
+        cal.load_rheology(p, SLIP_PROP)
+    assert models[SLIP_PROP].cov.shape == (4, 4) and models[SLIP_PROP].needs_thickness
 
 
 def test_old_rheology_json_still_loads(tmp_path):
@@ -270,3 +282,138 @@ def test_old_rheology_json_still_loads(tmp_path):
     m = load_models(p)
     assert set(m) == {"paper"} and m["paper"].cov[0, 1] == pytest.approx(-4e-4)
     assert m["paper"].errors["nu"] == pytest.approx(0.002)
+
+
+# ----------------------------------------------------------------------------- slip length proportional to h_flow
+TRUE_LAMBDA = 0.08  # ell / h_flow: slip share 5 lambda / (2 + 5 lambda) = 1/6 at every thickness
+
+
+def _prop_cases(seed, lam=TRUE_LAMBDA, h_ds=(24, 48), thetas=(17.0, 18.5, 20.0, 22.0), seeds=(1, 2), noise_v=0.03):
+    """Steady flows whose slip length is lam h_flow (one slip share), at several thicknesses."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for h_d in h_ds:
+        for th in thetas:
+            for s in seeds:
+                hf = flowing_h(settled_h(h_d, s), TRUE_RHEOLOGY)
+                rh = theory.Rheology(mu0=0.26, beta=0.9, nu=0.8, slip_length_d=lam * hf / D)
+                out.append(cal.measure_case(*steady_case(th, h_d=h_d, noise_v=noise_v, rng=rng, rh=rh, seed=s)))
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_proportional_slip_is_recovered_and_preferred_when_the_share_is_constant(seed):
+    cases = _prop_cases(seed)
+    c = cal.calibrate(cases)
+    m = c.models[SLIP_PROP]
+    lam, err = m.params["slip_ratio"], m.errors["slip_ratio"]
+    assert abs(lam - TRUE_LAMBDA) < 3 * err and err < 0.01, (lam, err)
+    assert m.slip_share[0] == pytest.approx(slip_share(lam)) and slip_share(TRUE_LAMBDA) == pytest.approx(1 / 6)
+    # same mu(I) as the paper's model, full covariance with the slip ratio
+    assert {k: m.params[k] for k in ("mu0", "beta", "nu")} == c.models[PAPER].params
+    C = m.cov
+    np.testing.assert_allclose(C, C.T)
+    assert np.all(np.linalg.eigvalsh(C) > 0) and C[2, 3] != 0  # h_flow = mass / nu: lambda depends on nu
+    prop = c.slip["proportional"]
+    assert prop["constant_test"]["constant"] is True and "slip ratio" in prop["constant_test"]["verdict"]
+    assert c.slip["fits"]["apparent"]["constant_test"]["constant"] is False  # one ell cannot fit both h
+    assert c.slip["fits"]["apparent"]["constant_test"]["slope_per_d"] > 0  # ell grows with h
+    assert c.slip_model == SLIP_PROP and c.slip_model_choice["chi2_dof"][SLIP_PROP] < c.slip_model_choice[
+        "chi2_dof"][SLIP]
+    rows, summary = cal.calibration_check(c, cases)
+    assert summary["slip_model"] == SLIP_PROP and summary["fit_aim_met"]
+    assert summary["fit_max_abs_err_slip_proportional"] < 0.02 < summary["fit_max_abs_err_slip_constant"]
+    assert all(r["u_slip_over_vcom_proportional"] == pytest.approx(slip_share(lam)) for r in rows)
+    assert all(abs(r["u_app_over_vcom"] - 1 / 6) < 0.03 for r in rows)
+    lines = cal.check_summary_lines(summary)
+    assert "slip_proportional" in lines[0] and "constant ℓ" in lines[0]
+    assert any("Slip law 2" in line and "λ" in line for line in cal.slip_lines(c))
+
+
+def test_constant_slip_length_at_two_thicknesses_keeps_the_constant_law():
+    c = cal.calibrate(_cases(7, h_ds=(24, 48), thetas=(17.0, 19.0, 21.0)))
+    assert c.slip["fits"]["apparent"]["constant_test"]["constant"] is True
+    test = c.slip["proportional"]["constant_test"]
+    assert test["constant"] is False and "NOT" in test["verdict"] and test["slope_per_d"] < 0  # lambda = ell/h falls
+    assert "per d of thickness" in test["verdict"]
+    assert c.slip_model == SLIP
+    assert abs(c.models[SLIP].params["slip_length_d"] - TRUE_SLIP_D) < 3 * c.models[SLIP].errors["slip_length_d"]
+
+
+def test_proportional_model_builds_the_rheology_per_thickness():
+    m = Model(SLIP_PROP, {"mu0": 0.26, "beta": 0.9, "nu": 0.8, "slip_ratio": 0.1}, np.diag([1e-6, 1e-4, 1e-6, 1e-4]))
+    assert m.slip_law == "proportional" and m.has_slip and m.needs_thickness
+    assert m.rheology_at(2.4, D).slip_length_d == pytest.approx(2.4)  # ell = 0.1 x 2.4 m = 24 cm = 2.4 d
+    assert m.slip_length_at(4.8, D) == pytest.approx(4.8)
+    with pytest.raises(ValueError, match="h_flow"):
+        m.rheology()
+    with pytest.raises(ValueError, match="mass_h"):
+        m.band(lambda r: r.slip_length_d)
+    # in a band h_flow = mass_h / nu follows the sampled nu, and the slip share is 5 lambda/(2 + 5 lambda) at any h
+    b = m.band(lambda r: float(theory.basal_slip_velocity(1.92 / r.nu, D, 20.0, r, G)
+                               / theory.steady_com_velocity(1.92 / r.nu, D, 20.0, r, G)), mass_h=1.92, d=D)
+    assert float(b.central) == pytest.approx(slip_share(0.1)) and float(b.sd) > 0
+    j = m.to_json()
+    assert j["slip_share"] == pytest.approx(slip_share(0.1)) and "slip_length_d" not in j
+    assert Model.from_json(SLIP_PROP, j).params == m.params
+    # the other laws ignore the thickness
+    k = Model(SLIP, {"mu0": 0.26, "beta": 0.9, "nu": 0.8, "slip_length_d": 2.0}, np.zeros((4, 4)))
+    assert k.rheology_at(2.4, D).slip_length_d == 2.0 == k.rheology().slip_length_d and k.slip_law == "constant"
+
+
+def test_files_end_to_end_choose_the_proportional_law_for_figure3(tmp_path):
+    """make_calibration -> rheology.json (both slip laws, the choice) -> make_figure3 with its slip column,
+    both slip laws' columns and the start-up table next to the error table."""
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from analysis.post import h5io
+    from analysis.science import figures
+    from make_fixtures import _write_steady, acceleration_case
+
+    rng = np.random.default_rng(11)
+    com, prof = [], []
+    for h_d in (24, 48):
+        for th in (17.0, 19.0, 21.0):
+            for s in (1, 2):
+                hf = flowing_h(settled_h(h_d, s), TRUE_RHEOLOGY)
+                rh = theory.Rheology(mu0=0.26, beta=0.9, nu=0.8, slip_length_d=TRUE_LAMBDA * hf / D)
+                c, p = _write_steady(tmp_path / "res", *steady_case(th, h_d=h_d, rng=rng, rh=rh, seed=s))
+                com.append(c)
+                prof.append(p)
+    out = tmp_path / "out"
+    out.mkdir()
+    figures.make_calibration(com, prof, out / "rheology.json", out / "mu_of_I.png", check_csv=out / "check.csv",
+                             check_md=out / "check.md")
+    j = json.loads((out / "rheology.json").read_text())
+    assert j["figure_slip_model"] == SLIP_PROP and j["default_model"] == PAPER
+    assert abs(j["models"][SLIP_PROP]["slip_ratio"] - TRUE_LAMBDA) < 3 * j["models"][SLIP_PROP]["slip_ratio_err"]
+    assert j["check"]["slip_model"] == SLIP_PROP and j["check"]["fit_aim_met"]
+    md = (out / "check.md").read_text()
+    assert "Slip law 2" in md and "Slip model of the figures (Figure 3 'slip' column, the aims above): " \
+                                  "slip_proportional" in md
+    rows = list(csv.DictReader(open(out / "check.csv")))
+    assert {"v_model_slip_proportional", "v_model_slip_proportional_sd", "err_slip_proportional",
+            "within_aim_slip_proportional", "u_slip_over_vcom_proportional"} <= set(rows[0])
+    acc = []
+    for h_d in (24, 48):
+        for s in (1, 2, 3):
+            hf = flowing_h(settled_h(h_d, s), TRUE_RHEOLOGY)
+            rh = theory.Rheology(mu0=0.26, beta=0.9, nu=0.8, slip_length_d=TRUE_LAMBDA * hf / D)
+            c, a = acceleration_case(h_d, rng=rng, seed=s, rh=rh, duration=60.0, noise=0.003)
+            acc.append(tmp_path / "res" / "acceleration" / a["case"] / "com.h5")
+            h5io.write_com(acc[-1], **c, attrs=a)
+    figures.make_figure3(acc, out / "rheology.json", out / "f3.png", out / "fig3_errors.csv", out / "fig3_errors.md",
+                         out / "fig3_ensemble.csv", out / "fig3_ensemble.md")
+    ens = {r["h_d"]: r for r in csv.DictReader(open(out / "fig3_ensemble.csv"))}
+    assert float(ens["24"]["err_slip_0_T_mean"]) < 0.01 and float(ens["24"]["err_slip_prop_3T_end_mean"]) < 0.01
+    assert float(ens["24"]["err_slip_const_3T_end_mean"]) > float(ens["24"]["err_slip_prop_3T_end_mean"])
+    assert "slip = slip_proportional" in (out / "fig3_ensemble.md").read_text()
+    start = list(csv.DictReader(open(out / "fig3_startup.csv")))
+    assert len(start) == 6 and {r["window"] for r in start} == {"0.5 s", "1 s", "0.1 T"}
+    # the synthetic DEM is the slip model itself: it starts like it (mu_start ~ mu0), and does not lag
+    r1 = [r for r in start if r["h_d"] == "24" and r["window"] == "1 s"][0]
+    assert abs(float(r1["mu_start_mean"]) - float(r1["mu0"])) < 0.01 and abs(float(r1["lag_slip_mean"])) < 0.1
+    assert "Does μ_start explain the lag of the 24 d layer" in (out / "fig3_startup.md").read_text()

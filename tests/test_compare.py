@@ -246,3 +246,104 @@ def test_flat_profiles_from_synthetic_exit_profile():
         th = np.interp(fp["y_dem"][ok], fp["y_th"], fp["v_eq16"][k])
         np.testing.assert_allclose(fp["v_dem"][k][ok], th, atol=0.05)
     assert fp["v_solver"].shape[0] == 3
+
+
+# ----------------------------------------------------------------------------- slip length proportional to h_flow
+def test_proportional_slip_model_gets_each_case_its_slip_length():
+    from analysis.science.models import SLIP_PROP, Model
+
+    lam = 0.1
+    prop = Model(SLIP_PROP, {"mu0": 0.26, "beta": 0.9, "nu": 0.8, "slip_ratio": lam}, np.zeros((4, 4)))
+    const = Model("slip", {"mu0": 0.26, "beta": 0.9, "nu": 0.8, "slip_length_d": 2.0}, np.zeros((4, 4)))
+    for h_d in (24, 48):
+        attrs = _attrs(h_d)
+        hf = flowing_thickness(attrs, 0.8)
+        rh = theory.Rheology(mu0=0.26, beta=0.9, nu=0.8, slip_length_d=lam * hf / D)
+        assert compare.case_rheology(prop, attrs).slip_length_d == pytest.approx(lam * hf / D)
+        com = _series(lambda t: np.asarray(theory.com_velocity(t, hf, D, 17.0, rh, G, n_modes=50)), t_end=150.0)
+        r = compare.com_velocity_errors(com, attrs, RH, slip=prop, extra={"slip_const": const, "slip_prop": prop})
+        for w in ("0_T", "T_3T", "3T_end"):
+            assert r[f"err_slip_{w}"] < 1e-9 and r[f"err_slip_prop_{w}"] < 1e-9
+        assert r["err_slip_const_3T_end"] > 0.01  # one constant ell is another law
+        assert r["T_slip_prop"] == pytest.approx(float(theory.acceleration_time(hf, D, 17.0, rh, G)))
+        assert r["v_inf_slip_prop"] == pytest.approx(float(theory.steady_com_velocity(hf, D, 17.0, rh, G)))
+        assert r["slip_length_d_slip"] == pytest.approx(lam * hf / D)
+    cols = compare.error_table([r])[0]
+    assert {"err_slip_prop_0_T", "err_slip_const_3T_end", "T_slip_prop", "v_inf_slip_const"} <= set(cols)
+    # without extras the columns are NaN, never missing or 0
+    r0 = compare.com_velocity_errors(*_eq11_case(1.0), RH)
+    assert math.isnan(r0["err_slip_prop_0_T"]) and math.isnan(r0["T_slip_const"])
+
+
+# ----------------------------------------------------------------------------- start-up friction
+def test_initial_acceleration_and_start_friction_of_a_known_a0():
+    rng = np.random.default_rng(3)
+    a0, theta = 0.15, 17.0
+    t = np.arange(0.0, 3.0, 0.1)
+    v = a0 * t + 0.002 * rng.standard_normal(t.size)
+    f = compare.initial_acceleration(t, v, 1.0)
+    assert f["n_samples"] == 11 and abs(f["a0"] - a0) < 3 * f["a0_err"] and f["a0_err"] < 0.01
+    th = math.radians(theta)
+    assert compare.start_friction(a0, theta, G) == pytest.approx(math.tan(th) - a0 / (G * math.cos(th)))
+    # a rigid layer at mu0 accelerates at g (sin - mu0 cos): mu_start = mu0
+    assert compare.start_friction(G * (math.sin(th) - 0.26 * math.cos(th)), theta, G) == pytest.approx(0.26)
+    assert math.isnan(compare.initial_acceleration(t, v, 0.15)["a0"])  # fewer than 3 samples
+    assert compare.half_time([0, 1, 2, 3], [0, 1, 2, 3], 3.0) == pytest.approx(1.5)
+    assert math.isnan(compare.half_time([0, 1], [0, 0.1], 3.0))
+    assert compare.startup_delay(0.1, 0.3, 1.0) == pytest.approx(2.0)
+    assert compare.startup_delay(-0.1, 0.3, 1.0) == math.inf
+
+
+def _delayed_start(a0, t_w=1.0, h_d=24, theta=17.0, seed=1, t_end=100.0):
+    """DEM = a plug at a0 until it reaches the model's velocity a_th t_w, then the model, t_delay later."""
+    attrs = dict(_attrs(h_d, theta), seed=seed, case=f"h{h_d}_s{seed}")
+    hf = flowing_thickness(attrs, RH.nu)
+    t = np.arange(0.0, t_end + 0.05, 0.1)
+    vth = np.asarray(theory.com_velocity(t, hf, D, theta, RH, G, n_modes=50))
+    a_th = compare.initial_acceleration(t, vth, t_w)["a0"]
+    t1 = t_w * a_th / a0
+    t_d = t1 - t_w
+    v = np.where(t <= t1, a0 * t, np.asarray(theory.com_velocity(np.maximum(t - t_d, 0), hf, D, theta, RH, G,
+                                                                   n_modes=50)))
+    com = {"time": t, "x_com": np.cumsum(v) * 0.1, "v_com": v, "ke": v**2, "stage": np.ones(t.size, int)}
+    return com, attrs, t_d
+
+
+def test_startup_friction_recovers_a0_and_a_delay_it_causes():
+    win = (("1 s", 1.0, None), ("0.1 T", None, 0.1))
+    rows = []
+    for seed, a0 in ((1, 0.09), (2, 0.10), (3, 0.11)):
+        com, attrs, t_d = _delayed_start(a0, seed=seed)
+        rs = compare.startup_friction(com, attrs, RH, windows=win)
+        r = rs[0]
+        assert r["a0"] == pytest.approx(a0, rel=1e-9) and r["window"] == "1 s" and r["n_samples"] == 11
+        assert r["mu_start"] == pytest.approx(compare.start_friction(a0, 17.0, G)) and r["mu_start"] > RH.mu0
+        assert r["t_delay_paper"] == pytest.approx(t_d, rel=1e-9)
+        assert r["lag_paper"] == pytest.approx(t_d, abs=0.05)  # the delayed model reaches v_inf/2 t_d later
+        assert math.isnan(r["lag_slip"])  # no slip model given
+        assert rs[1]["t_w"] == pytest.approx(0.1 * r["T_paper"])
+        rows += rs
+    table = compare.startup_table(rows)
+    assert [t["window"] for t in table] == ["1 s", "0.1 T"] and table[0]["n_seeds"] == 3
+    t0 = table[0]
+    assert t0["a0_mean"] == pytest.approx(0.10) and t0["mu_start_per_seed"].count(" ") == 2
+    assert t0["verdict_paper"].startswith("yes") and t0["explained_paper"] == pytest.approx(1.0, abs=0.15)
+    notes = compare.startup_notes(table, "slip_x")
+    assert "Does μ_start explain the lag of the 24 d layer over [0, T]? yes" in notes[-1]
+
+
+def test_a_lag_that_builds_up_after_a_normal_start_is_not_a_start_up_friction():
+    attrs = _attrs()
+    hf = flowing_thickness(attrs, RH.nu)
+    rows = []
+    for seed, stall in ((1, 2.5), (2, 3.0), (3, 3.5)):
+        a = dict(attrs, seed=seed, case=f"h24_s{seed}")
+        # the model until 2 s, then a stall of `stall` seconds, then the model again
+        com = _series(lambda t: np.asarray(theory.com_velocity(np.where(t < 2.0, t, np.maximum(t - stall, 2.0)),
+                                                               hf, D, 17.0, RH, G, n_modes=50)), t_end=100.0)
+        rows += compare.startup_friction(com, a, RH, slip=TRUE_SLIP, windows=(("1 s", 1.0, None),))
+    assert all(abs(r["mu_start"] - RH.mu0) < 0.01 for r in rows)  # the model's own start: mu_start ~ mu0
+    t = compare.startup_table(rows)[0]
+    assert t["lag_paper_mean"] == pytest.approx(3.0, abs=0.1)
+    assert t["verdict_paper"].startswith("no") and abs(t["t_delay_paper"]) < 0.05
+    assert "no" in compare.startup_notes([t])[-1].split("?")[1][:4]

@@ -67,6 +67,19 @@ Whether one ell describes every flow: chi^2 of the per-group s_g = u_g / x_g abo
 constant (p-value), and the weighted slopes of s_g against theta and against h_d (when the
 steady flows span more than one of them).  The slip share u / v_COM is reported per group with
 the constant-ell prediction 5 lambda / (2 + 5 lambda), lambda = ell / h_flow (a function of h only).
+
+Second slip law, slip length proportional to the flowing thickness (model ``slip_proportional``):
+ell = lambda h_flow with one lambda for every flow, i.e. a constant slip share
+u_slip / v_COM,inf = s = 5 lambda / (2 + 5 lambda) (lambda = 2 s / (5 (1 - s))).  The theory's slip
+velocity is then u = lambda (h_flow / d) B sqrt(g h_flow) = lambda x', x' = x h_flow / d, and lambda
+is fitted exactly as s above (same measured slip velocity, same sigma, same weighting, same
+inflation by chi^2/dof and the same propagation of (mu0, beta, nu), h_flow = mass_h / nu included);
+its constancy test is the same chi^2 of lambda_g = u_g / x'_g and the same slopes against theta and h.
+Each case's theory gets slip_length_d = lambda h_flow / d (``Model.rheology_at``).
+Slip model of the figures (``Calibration.slip_model``, ``figure_slip_model`` in rheology.json, the
+"slip" column of Figure 3 and the calibration aims): the one of the two fitted to the same slip
+velocity with the lower chi^2/dof; with one thickness in the fit the two laws are the same function
+of theta and cannot be told apart, and the constant slip length is kept.
 """
 from __future__ import annotations
 
@@ -77,7 +90,8 @@ import numpy as np
 from scipy import optimize, stats
 
 from analysis.science import ensemble
-from analysis.science.models import PAPER, SLIP, Model, flowing_thickness, mass_thickness
+from analysis.science.models import (PAPER, SLIP, SLIP_PROP, Model, flowing_thickness, mass_thickness,
+                                     slip_share)
 
 # Defaults (documented in the module docstring and in rheology.json).
 N_TOP_D = 3.0
@@ -498,21 +512,28 @@ def _group_sigma(sem_seeds, time_errs, n):
     return max(cands) if cands else float("nan")
 
 
-def _slip_x(theta, mass_h, g, p) -> np.ndarray:
-    """x = B(theta) sqrt(g h_flow) [m/s] per group, h_flow = mass_h / nu: the theory's u_slip per unit s."""
+def _slip_x(theta, mass_h, g, p, d=None) -> np.ndarray:
+    """x = B(theta) sqrt(g h_flow) [m/s] per group, h_flow = mass_h / nu: the theory's u_slip per unit s.
+
+    With ``d`` [m] (slip length proportional to h_flow): x' = x h_flow / d, the u_slip per unit lambda.
+    """
     from theory import B_coefficient, Rheology
 
     rh = Rheology(mu0=p[0], beta=p[1], nu=p[2])
     th = np.asarray(theta, float)
-    return np.asarray(B_coefficient(th, rh), float) * np.sqrt(g * np.asarray(mass_h, float) / p[2])
+    hf = np.asarray(mass_h, float) / p[2]
+    x = np.asarray(B_coefficient(th, rh), float) * np.sqrt(g * hf)
+    return x if d is None else x * hf / float(d)
 
 
-def fit_slip_length(u, sigma_u, theta, mass_h, g, p, cov_p) -> dict:
+def fit_slip_length(u, sigma_u, theta, mass_h, g, p, cov_p, d=None) -> dict:
     """Weighted least-squares s = ell/d in u = s B(theta) sqrt(g h_flow), with (mu0, beta, nu) propagated.
 
     u, sigma_u, theta, mass_h (= h_settled nu_settled): one entry per group; p = (mu0, beta, nu)
     and cov_p their 3 x 3 covariance.  Returns s, s_err (all sources), s_err_data (slip data
     only), chi2, dof, cov4 (covariance of mu0, beta, nu, s), and the per-group s_g, s_g_err.
+    With ``d`` [m] the law is the proportional one, u = lambda (h_flow / d) B sqrt(g h_flow): the
+    same fit gives s = lambda = ell / h_flow (dimensionless; ``law`` says which).
     """
     u = np.asarray(u, float)
     su = np.asarray(sigma_u, float)
@@ -521,7 +542,7 @@ def fit_slip_length(u, sigma_u, theta, mass_h, g, p, cov_p) -> dict:
     p = np.asarray(p, float)
 
     def s_of(q):
-        x = _slip_x(theta, mass_h, g, q)
+        x = _slip_x(theta, mass_h, g, q, d)
         return float(np.sum(w * u * x) / np.sum(w * x * x)), x
 
     s, x = s_of(p)
@@ -552,7 +573,8 @@ def fit_slip_length(u, sigma_u, theta, mass_h, g, p, cov_p) -> dict:
     return {"s": s, "s_err": float(math.sqrt(C4[3, 3])) if math.isfinite(C4[3, 3]) else float("nan"),
             "s_err_data": float(math.sqrt(var)) if math.isfinite(var) else float("nan"),
             "chi2": chi2, "dof": int(dof), "chi2_dof": chi2 / dof if dof > 0 else float("nan"),
-            "weighted": weighted, "cov4": C4, "s_g": sg, "s_g_err": sge, "x": x}
+            "weighted": weighted, "cov4": C4, "s_g": sg, "s_g_err": sge, "x": x,
+            "law": "constant" if d is None else "proportional"}
 
 
 def _weighted_slope(x, y, sy):
@@ -574,13 +596,17 @@ def _weighted_slope(x, y, sy):
     return float(coef[1]), float(math.sqrt(cov[1, 1]))
 
 
-def constant_slip_test(fit: dict, theta, h_d) -> dict:
-    """Does one slip length describe every group?  chi^2 about the constant and slopes vs theta, h."""
+def constant_slip_test(fit: dict, theta, h_d, quantity="slip length", unit="d") -> dict:
+    """Does one slip length describe every group?  chi^2 about the constant and slopes vs theta, h.
+
+    ``quantity``, ``unit``: what the fitted constant is called in the verdict and its unit ("slip
+    length", "d"; for the proportional law "slip ratio λ = ℓ/h_flow (one slip share)", "").
+    """
     sg, se = np.asarray(fit["s_g"]), np.asarray(fit["s_g_err"])
     s = fit["s"]
     out = {"n_groups": int(sg.size)}
     if sg.size < 2:
-        out.update(verdict="one steady flow: a constant slip length cannot be tested", constant=None)
+        out.update(verdict=f"one steady flow: a constant {quantity} cannot be tested", constant=None)
         return out
     if np.all(np.isfinite(se) & (se > 0)):
         chi2 = float(np.sum(((sg - s) / se) ** 2))
@@ -594,17 +620,18 @@ def constant_slip_test(fit: dict, theta, h_d) -> dict:
                slope_per_d=sh, slope_per_d_err=sh_err,
                h_resolved=bool(np.unique(np.asarray(h_d, float)).size >= 2),
                theta_resolved=bool(np.unique(np.asarray(theta, float)).size >= 2))
-    trend = [f"{name} {v:+.3g} ± {e:.2g} d per {unit}" for name, v, e, unit in
+    u_ = f"{unit} " if unit else ""
+    trend = [f"{name} {v:+.3g} ± {e:.2g} {u_}per {per}" for name, v, e, per in
              (("vs θ:", st, st_err, "degree"), ("vs h:", sh, sh_err, "d of thickness"))
              if math.isfinite(v) and math.isfinite(e) and abs(v) > 2 * e]
     if not math.isfinite(p):
         verdict = "per-flow errors unknown (one seed, averaged profiles): constancy not tested"
         constant = None
     elif p >= 0.01 and not trend:
-        verdict = (f"a constant slip length describes the steady flows (χ²/dof = {chi2 / dof:.2f}, p = {p:.2g})")
+        verdict = (f"a constant {quantity} describes the steady flows (χ²/dof = {chi2 / dof:.2f}, p = {p:.2g})")
         constant = True
     else:
-        verdict = (f"a constant slip length does NOT describe the steady flows (χ²/dof = {chi2 / dof:.2f}, "
+        verdict = (f"a constant {quantity} does NOT describe the steady flows (χ²/dof = {chi2 / dof:.2f}, "
                    f"p = {p:.2g}" + ("; trend " + "; ".join(trend) if trend else "") + ")")
         constant = False
     if not out["h_resolved"]:
@@ -651,12 +678,16 @@ class Calibration:
     slip: dict = field(default_factory=dict)
     groups: list = field(default_factory=list)
     holdout: list = field(default_factory=list)
+    slip_model: str = SLIP
+    slip_model_choice: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
         fit_cases = [c for c in self.cases if c.get("in_fit", True)]
         out = {
             "schema": "longrunout.rheology/2",
             "default_model": PAPER,
+            "figure_slip_model": self.slip_model,
+            "slip_model_choice": self.slip_model_choice,
             "mu0": self.mu0, "beta": self.beta, "nu": self.nu,
             "mu0_err": self.mu0_err, "beta_err": self.beta_err, "nu_err": self.nu_err,
             "slip_length_d": 0.0,
@@ -678,8 +709,9 @@ class Calibration:
     def model(self, name=PAPER) -> Model:
         return self.models[name]
 
-    def rheology(self, model=PAPER):
-        return self.models[model].rheology()
+    def rheology(self, model=PAPER, h_flow=None):
+        """theory.Rheology of a model; a proportional slip model needs the case's h_flow [m]."""
+        return self.models[model].rheology_at(h_flow, self.settings.get("d"))
 
 
 def _cov_finite(C, note_list, what):
@@ -720,6 +752,27 @@ def group_rows(cases: list[SteadyCase], in_fit) -> list[dict]:
             r[f"{key}_resolved"] = 2 * s if math.isfinite(s) else float("nan")
         rows.append(r)
     return rows
+
+
+PROP_QUANTITY = "slip ratio λ = ℓ/h_flow (one slip share)"
+SLIP_CHOICE_RULE = ("the slip model with the lower χ²/dof of its fit to the measured slip velocity; with one "
+                    "thickness in the fit the two laws cannot be told apart and the constant slip length is kept")
+
+
+def choose_slip_model(fits: dict, h_d) -> dict:
+    """Which slip law the figures use: {name: fit} of laws fitted to the same slip velocity -> the lower chi^2/dof.
+
+    The constant slip length (``SLIP``) is kept on ties, when a chi^2/dof is unknown, and when the
+    fitted flows have one thickness only (the laws then differ by the 0.2 % seed scatter of h_flow).
+    """
+    chi = {k: f.get("chi2_dof", float("nan")) for k, f in fits.items()}
+    n_h = int(np.unique(np.round(np.asarray(h_d, float), 6)).size)
+    best = SLIP
+    if n_h >= 2 and all(math.isfinite(v) for v in chi.values()):
+        best = min(chi, key=lambda k: (chi[k], k != SLIP))
+    reason = (f"lower χ²/dof ({', '.join(f'{k} {v:.3g}' for k, v in chi.items())})" if n_h >= 2
+              else "one thickness in the fit: the slip laws are not distinguished, constant ℓ kept")
+    return {"chosen": best, "rule": SLIP_CHOICE_RULE, "chi2_dof": chi, "n_thicknesses": n_h, "reason": reason}
 
 
 def calibrate(cases: list[SteadyCase], tol_linear=0.01, in_fit=None, slip_velocity=SLIP_VELOCITY) -> Calibration:
@@ -777,6 +830,12 @@ def calibrate(cases: list[SteadyCase], tol_linear=0.01, in_fit=None, slip_veloci
         f["u"], f["u_sigma"] = u, su
         fits[kind] = f
     d = float(cases[0].d)
+    # the second slip law: slip length proportional to h_flow (one lambda = ell / h_flow, one slip share)
+    fk = fits[slip_velocity]
+    prop = fit_slip_length(fk["u"], fk["u_sigma"], th_g, mh_g, g_, p3, cov3, d=d)
+    prop["constant_test"] = constant_slip_test(prop, th_g, hd_g, quantity=PROP_QUANTITY, unit="")
+    prop["u"], prop["u_sigma"] = fk["u"], fk["u_sigma"]
+    prop["slip_velocity"] = slip_velocity
     models = {PAPER: Model(PAPER, {"mu0": p3[0], "beta": p3[1], "nu": p3[2]}, cov3)}
     other = "first_layer" if slip_velocity == "apparent" else "apparent"
     other_name = SLIP_FIRST if other == "first_layer" else "slip_apparent"
@@ -788,19 +847,28 @@ def calibrate(cases: list[SteadyCase], tol_linear=0.01, in_fit=None, slip_veloci
             s = 0.0
         C4 = _cov_finite(f["cov4"], notes, f"{name} slip fit")
         models[name] = Model(name, {"mu0": p3[0], "beta": p3[1], "nu": p3[2], "slip_length_d": s}, C4)
+    lam = prop["s"]
+    if not lam >= 0:
+        notes.append(f"{SLIP_PROP}: fitted slip ratio {lam:.3g} < 0 (DEM slower than the no-slip theory); clipped to 0")
+        lam = 0.0
+    models[SLIP_PROP] = Model(SLIP_PROP, {"mu0": p3[0], "beta": p3[1], "nu": p3[2], "slip_ratio": lam},
+                              _cov_finite(prop["cov4"], notes, f"{SLIP_PROP} slip fit"))
+    choice = choose_slip_model({SLIP: fits[slip_velocity], SLIP_PROP: prop}, hd_g)
     groups = group_rows(cases, in_fit)
     # slip share per group and its scaling with h and theta
     share = []
     s_app = models[SLIP].params["slip_length_d"]
+    share_prop = slip_share(models[SLIP_PROP].params["slip_ratio"])
     for r in groups:
         hf = r["h_flow_d_mean"]
-        lam = s_app / hf if hf else float("nan")
+        lam_g = s_app / hf if hf else float("nan")
         share.append({"group": r["group"], "scene": r["scene"], "h_d": r["h_d"], "theta": r["theta"],
                       "in_fit": r["in_fit"], "u_app_over_vcom": r["u_app_over_vcom_mean"],
                       "u_app_over_vcom_sem": r["u_app_over_vcom_sem"],
                       "u_first_over_vcom": r["u_first_over_vcom_mean"],
                       "u_first_over_vcom_sem": r["u_first_over_vcom_sem"],
-                      "constant_ell_prediction": 5 * lam / (2 + 5 * lam)})
+                      "constant_ell_prediction": 5 * lam_g / (2 + 5 * lam_g),
+                      "proportional_prediction": share_prop})
     fit_share = [s for s in share if s["in_fit"]]
     scaling = {"per_group": share}
     hs = np.array([s["h_d"] for s in fit_share])
@@ -821,6 +889,18 @@ def calibrate(cases: list[SteadyCase], tol_linear=0.01, in_fit=None, slip_veloci
         "fits": {k: {kk: vv for kk, vv in f.items() if kk not in ("cov4", "x")} for k, f in fits.items()},
         "scaling": scaling,
         "verdict": fits[slip_velocity]["constant_test"]["verdict"],
+        "proportional": {
+            "definition": "ell = lambda h_flow (slip length proportional to the flowing thickness, one lambda "
+                          "for every flow); u_slip = lambda (h_flow/d) B(theta) sqrt(g h_flow); slip share "
+                          "u_slip / v_COM = 5 lambda / (2 + 5 lambda), constant; lambda fitted like s (same slip "
+                          "velocity, same weights); each case's theory: slip_length_d = lambda h_flow / d",
+            "lambda": prop["s"], "lambda_err": prop["s_err"],
+            "share": slip_share(models[SLIP_PROP].params["slip_ratio"]),
+            "share_err": models[SLIP_PROP].slip_share[1],
+            **{kk: vv for kk, vv in prop.items() if kk not in ("cov4", "x")}},
+        "verdict_proportional": prop["constant_test"]["verdict"],
+        "figure_slip_model": choice["chosen"],
+        "choice": choice,
     }
     Ib = np.concatenate([c.I[c.bulk] for c in fit_cases])
     mub = np.concatenate([c.mu[c.bulk] for c in fit_cases])
@@ -847,7 +927,8 @@ def calibrate(cases: list[SteadyCase], tol_linear=0.01, in_fit=None, slip_veloci
     holdout = [c.case if not c.scene else f"{c.scene}/{c.case}" for c, f in zip(cases, in_fit) if not f]
     return Calibration(mu0=lin["mu0"], beta=lin["beta"], nu=nu, mu0_err=lin["mu0_err"], beta_err=lin["beta_err"],
                        nu_err=nu_err, linear=lin, saturating=sat, linear_range_I=rng, cases=rows, settings=settings,
-                       models=models, slip=_clean(slip), groups=groups, holdout=holdout)
+                       models=models, slip=_clean(slip), groups=groups, holdout=holdout,
+                       slip_model=choice["chosen"], slip_model_choice=_clean(choice))
 
 
 # ----------------------------------------------------------------------------- calibration check
@@ -858,23 +939,35 @@ CHECK_NOTES = [
     "the window (5 blocks), combined over seeds; resolved = 2 sem over seeds.",
     "Models: theory.steady_com_velocity(h_flow, d, theta) with h_flow = h nu_settled / nu_flow; *_sd = "
     "1-sigma band from the full parameter covariance (linearised); err_* = v_model / v_DEM - 1 (signed).",
-    "paper = mu(I), no slip (the default model); slip = mu(I) + Navier slip fitted to the apparent slip; "
-    "slip_first_layer = slip fitted to the first grain layer's velocity.",
+    "paper = mu(I), no slip (the default model); slip = mu(I) + Navier slip, one constant slip length ℓ fitted "
+    "to the apparent slip; slip_proportional = mu(I) + Navier slip with ℓ = λ h_flow (one λ, i.e. one slip "
+    "share u_slip/v_COM = 5λ/(2+5λ)) fitted to the same apparent slip with the same weights, each flow's "
+    "theory with slip_length_d = λ h_flow / d; slip_first_layer = constant ℓ fitted to the first grain layer's "
+    "velocity.",
     "Slip share: u_first_over_vcom = velocity of the lowest flowing bin / v_COM, u_app_over_vcom = bulk profile "
     "extrapolated to the base / v_COM, u_slip_over_vcom_constant_ell = 5 lambda / (2 + 5 lambda), lambda = "
-    "ell / h_flow, what one constant slip length predicts.",
+    "ell / h_flow, what one constant slip length predicts; u_slip_over_vcom_proportional = the one share of "
+    "slip_proportional.",
+    "within_aim_<model>: |err| within the aim; the aims are tested with the slip model of the figures (the "
+    "lower χ²/dof of the two slip laws fitted to the apparent slip, line below).",
 ]
+AIM_SLIP_MODELS = (SLIP, SLIP_PROP)  # the slip laws fitted to the same slip velocity (the aims' candidates)
 
 
 def calibration_check(cal: Calibration, cases: list[SteadyCase], in_fit=None, aim=AIM_REL) -> tuple[list, dict]:
     """Per steady group (seeds pooled): DEM v_COM against every model (rows) and the aims (summary dict).
 
-    The aims: the model with slip reproduces the steady v_COM of every flow in the fit within
-    ``aim`` (relative), and of every held-out flow within ``aim``.
+    The aims: the model with slip (``cal.slip_model``, the slip law of the figures) reproduces the
+    steady v_COM of every flow in the fit within ``aim`` (relative), and of every held-out flow
+    within ``aim``.  The summary gives the largest |error| of every model
+    (``fit_max_abs_err_<model>``, ``holdout_max_abs_err_<model>``), except that ``..._slip`` is the
+    figures' slip model (the aims') and the constant-ℓ model ``slip`` is ``..._slip_constant``, and
+    whether each slip law meets the aims (``fit_aim_met_<model>``, ``holdout_aim_met_<model>``).
     """
     import theory
 
     in_fit = [True] * len(cases) if in_fit is None else list(in_fit)
+    chosen = getattr(cal, "slip_model", SLIP) or SLIP
     rows = []
     for gr, g in zip(group_rows(cases, in_fit), ensemble.group(cases, attrs_of=lambda c: c.attrs)):
         c0 = g[0]
@@ -885,18 +978,20 @@ def calibration_check(cal: Calibration, cases: list[SteadyCase], in_fit=None, ai
         tsem = float(math.sqrt(np.sum(np.square(ts))) / len(ts)) if np.all(np.isfinite(ts)) else float("nan")
         hf_d = mh / cal.nu / c0.d
         lam = cal.models[SLIP].params["slip_length_d"] / hf_d if SLIP in cal.models else float("nan")
+        lam_p = cal.models[SLIP_PROP].params["slip_ratio"] if SLIP_PROP in cal.models else float("nan")
         r = {"scene": gr["scene"], "group": gr["group"], "h_d": c0.h_d, "theta": c0.theta, "in_fit": gr["in_fit"],
              "n_seeds": v["n"], "h_flow_d": hf_d, "v_com_dem_mean": v["mean"],
              "v_com_dem_sem": v["sem"], "v_com_dem_time_sem": tsem,
              "v_com_dem_resolved": 2 * v["sem"] if math.isfinite(v["sem"]) else float("nan"),
              "u_first_over_vcom": gr["u_first_over_vcom_mean"], "u_app_over_vcom": gr["u_app_over_vcom_mean"],
-             "u_slip_over_vcom_constant_ell": 5 * lam / (2 + 5 * lam)}
+             "u_slip_over_vcom_constant_ell": 5 * lam / (2 + 5 * lam),
+             "u_slip_over_vcom_proportional": slip_share(lam_p)}
         notes = []
         for name, m in cal.models.items():
             def fn(rh, c0=c0, mh=mh, gg=gg):
                 return theory.steady_com_velocity(mh / rh.nu, c0.d, c0.theta, rh, gg)
             try:
-                b = m.band(fn)
+                b = m.band(fn, mass_h=mh, d=c0.d)
                 vm, sd = float(b.central), float(b.sd)
             except ValueError as exc:
                 vm, sd = float("nan"), float("nan")
@@ -904,8 +999,9 @@ def calibration_check(cal: Calibration, cases: list[SteadyCase], in_fit=None, ai
             r[f"v_model_{name}"] = vm
             r[f"v_model_{name}_sd"] = sd
             r[f"err_{name}"] = vm / v["mean"] - 1.0 if v["mean"] else float("nan")
-        e = r.get(f"err_{SLIP}", float("nan"))
-        r["within_aim_slip"] = bool(abs(e) <= aim) if math.isfinite(e) else False
+        for name in AIM_SLIP_MODELS:
+            e = r.get(f"err_{name}", float("nan"))
+            r[f"within_aim_{name}"] = bool(abs(e) <= aim) if math.isfinite(e) else False
         if v["n"] < 2:
             notes.append("one seed: sem not resolved")
         r["note"] = "; ".join(notes)
@@ -914,35 +1010,92 @@ def calibration_check(cal: Calibration, cases: list[SteadyCase], in_fit=None, ai
     held = [r for r in rows if not r["in_fit"]]
 
     def worst(rs, key):
-        vals = [abs(r[key]) for r in rs if math.isfinite(r[key])]
+        vals = [abs(r[key]) for r in rs if key in r and math.isfinite(r[key])]
         return max(vals) if vals else float("nan")
 
-    summary = {"aim_rel": aim,
-               "fit_max_abs_err_slip": worst(fit_rows, f"err_{SLIP}"),
-               "fit_max_abs_err_paper": worst(fit_rows, f"err_{PAPER}"),
-               "holdout_max_abs_err_slip": worst(held, f"err_{SLIP}"),
-               "holdout_max_abs_err_paper": worst(held, f"err_{PAPER}"),
-               "fit_aim_met": bool(fit_rows) and all(r["within_aim_slip"] for r in fit_rows),
-               "holdout_aim_met": (all(r["within_aim_slip"] for r in held) if held else None),
-               "n_fit_groups": len(fit_rows), "n_holdout_groups": len(held)}
+    def met(rs, name):
+        return bool(rs) and all(r.get(f"within_aim_{name}", False) for r in rs)
+
+    summary = {"aim_rel": aim, "slip_model": chosen}
+    for name in cal.models:
+        summary[f"fit_max_abs_err_{name}"] = worst(fit_rows, f"err_{name}")
+        summary[f"holdout_max_abs_err_{name}"] = worst(held, f"err_{name}")
+    # "..._slip" = the figures' slip model (the aims); the constant-ℓ model "slip" is "..._slip_constant"
+    summary.update({"fit_aim_met": met(fit_rows, chosen), "holdout_aim_met": (met(held, chosen) if held else None),
+                    "n_fit_groups": len(fit_rows), "n_holdout_groups": len(held)})
+    summary["fit_max_abs_err_slip"] = worst(fit_rows, f"err_{chosen}")
+    summary["holdout_max_abs_err_slip"] = worst(held, f"err_{chosen}")
+    summary["fit_max_abs_err_slip_constant"] = worst(fit_rows, f"err_{SLIP}")
+    summary["holdout_max_abs_err_slip_constant"] = worst(held, f"err_{SLIP}")
+    for name in AIM_SLIP_MODELS:
+        if name in cal.models:
+            summary[f"fit_aim_met_{name}"] = met(fit_rows, name)
+            summary[f"holdout_aim_met_{name}"] = met(held, name) if held else None
     return rows, summary
 
 
+def _slip_text(name) -> str:
+    return {SLIP: "constant ℓ", SLIP_PROP: "ℓ ∝ h_flow"}.get(name, name)
+
+
 def check_summary_lines(summary: dict) -> list[str]:
+    """The Aim 1 / Aim 2 lines of the calibration check (the slip model of the figures, then the others)."""
     a = 100 * summary["aim_rel"]
+    chosen = summary.get("slip_model", SLIP)
+    others = [n for n in AIM_SLIP_MODELS if n != chosen and f"fit_max_abs_err_{n}" in summary]
+
+    def model_err(prefix, n):
+        # "<prefix>_max_abs_err_slip" is the figures' slip model; the constant-ℓ model is "..._slip_constant"
+        return summary[f"{prefix}_max_abs_err_slip_constant" if n == SLIP else f"{prefix}_max_abs_err_{n}"]
+
+    def errs(prefix):
+        txt = (f"largest |error| {100 * summary[f'{prefix}_max_abs_err_slip']:.1f} % with slip "
+               f"({chosen}, {_slip_text(chosen)}, the figures' slip model)")
+        for n in others:
+            txt += f", {100 * model_err(prefix, n):.1f} % with {n} ({_slip_text(n)})"
+        return txt + f", {100 * summary[f'{prefix}_max_abs_err_paper']:.1f} % without."
+
+    def other_met(prefix):
+        parts = []
+        own = summary.get(f"{prefix}_aim_met")
+        for n in others:
+            m = summary.get(f"{prefix}_aim_met_{n}")
+            if m is not None:
+                parts.append(f"{n} ({_slip_text(n)}) would have {'met' if m else 'missed'} it"
+                             + (" too" if m == own else ""))
+        return (" (" + "; ".join(parts) + ")") if parts else ""
+
     lines = [f"Aim 1 (flows in the fit, model with slip within {a:g} %): "
-             + ("met" if summary["fit_aim_met"] else "missed")
-             + f"; largest |error| {100 * summary['fit_max_abs_err_slip']:.1f} % with slip, "
-               f"{100 * summary['fit_max_abs_err_paper']:.1f} % without."]
+             + ("met" if summary["fit_aim_met"] else "missed") + other_met("fit") + "; " + errs("fit")]
     if summary["holdout_aim_met"] is None:
         lines.append(f"Aim 2 (a flow the calibration has not seen, within {a:g} %): not tested, no held-out flow "
                      "(add a scene named `steady_holdout`).")
     else:
         lines.append(f"Aim 2 (held-out flows, model with slip within {a:g} %): "
-                     + ("met" if summary["holdout_aim_met"] else "missed")
-                     + f"; largest |error| {100 * summary['holdout_max_abs_err_slip']:.1f} % with slip, "
-                       f"{100 * summary['holdout_max_abs_err_paper']:.1f} % without.")
+                     + ("met" if summary["holdout_aim_met"] else "missed") + other_met("holdout") + "; "
+                     + errs("holdout"))
     return lines
+
+
+def slip_lines(cal: Calibration) -> list[str]:
+    """The slip-law lines of the calibration check's notes: both laws, their constancy tests and the choice."""
+    out = []
+    sv = cal.slip.get("slip_velocity", SLIP_VELOCITY)
+    if SLIP in cal.models:
+        m = cal.models[SLIP]
+        out.append(f"Slip law 1, constant slip length ({sv} slip velocity): ℓ = {m.params['slip_length_d']:.3g} "
+                   f"± {m.errors['slip_length_d']:.2g} d; {cal.slip.get('verdict', '')}.")
+    if SLIP_PROP in cal.models:
+        m = cal.models[SLIP_PROP]
+        sh, she = m.slip_share
+        out.append(f"Slip law 2, slip length ∝ flowing thickness ({sv} slip velocity): λ = ℓ/h_flow = "
+                   f"{m.params['slip_ratio']:.4g} ± {m.errors['slip_ratio']:.2g} (slip share u_slip/v_COM = "
+                   f"{sh:.3g} ± {she:.2g}); {cal.slip.get('verdict_proportional', '')}.")
+    ch = cal.slip_model_choice or {}
+    if ch:
+        out.append(f"Slip model of the figures (Figure 3 'slip' column, the aims above): {cal.slip_model}, "
+                   f"{ch.get('reason', '')}.")
+    return out
 
 
 # ----------------------------------------------------------------------------- files
@@ -964,8 +1117,19 @@ def calibrate_files(pairs, in_fit=None, slip_velocity=SLIP_VELOCITY, **kw) -> tu
     return calibrate(cases, in_fit=in_fit, slip_velocity=slip_velocity), cases
 
 
-def load_rheology(path, model=PAPER):
-    """theory.Rheology of one model (default: the paper's law, no slip) from a ``rheology.json``."""
+def load_rheology(path, model=PAPER, h_flow=None, d=None):
+    """theory.Rheology of one model (default: the paper's law, no slip) from a ``rheology.json``.
+
+    ``model="slip_proportional"`` (slip length proportional to the flowing thickness) needs the case's
+    flowing thickness ``h_flow`` [m]: slip_length_d = lambda h_flow / d, with ``d`` [m] (default: the
+    grain size of the calibration, ``settings.d`` of the file).  The other models ignore h_flow.
+    """
+    import json
+
     from analysis.science.models import load_model
 
-    return load_model(path, model).rheology()
+    m = load_model(path, model)
+    if m.needs_thickness and d is None:
+        with open(path) as fh:
+            d = json.load(fh).get("settings", {}).get("d")
+    return m.rheology_at(h_flow, d)

@@ -20,6 +20,28 @@ depends on the rheology).  Columns are named ``err_<model>_<window>``, e.g. ``er
 fewer than 2 samples) is NaN with a note saying so, never 0; a window cut short by the end of the
 run is computed over what there is and the note says so.  ``bias_<model>_3T_end`` is the signed
 ratio of the time means over [3T, end] minus 1.
+
+Slip models: the ``slip`` column is the slip model handed in as ``slip`` (Figure 3: the slip law
+with the lower chi^2/dof in the calibration, ``figure_slip_model`` of rheology.json); every slip
+law can also be compared under its own column (``extra``: ``slip_const`` = one constant slip
+length, ``slip_prop`` = slip length proportional to the flowing thickness, whose theory gets
+slip_length_d = lambda h_flow / d for each case, ``case_rheology``).
+
+Start-up (``startup_friction``, Figure 3's ``fig3_startup`` table): the initial acceleration a0 of
+the DEM v_COM is the slope of a least-squares line v = v_i + a0 t over the first samples
+0 <= t <= t_w of the slope stage (t_w = 0.5 s, 1 s and 0.1 T, T of the paper's law), and the
+apparent start-up friction is the friction that would give that acceleration to a rigid layer,
+
+    mu_start = tan(theta) - a0 / (g cos(theta)),
+
+to compare with mu0 (the theory's layer starts as a plug at a = g (sin th - mu0 cos th)).  The
+lag is measured by the time to reach half of v_inf: t_half_DEM (DEM v_inf = mean v_COM over the
+second half of the run) against t_half of a model (its own v_inf).  The delay a start-up friction
+would cause: a layer accelerating at a0 instead of the model's a_th (the same line fitted to the
+model curve over the same window) reaches the model's velocity at t_w, a_th t_w, at t_w a_th / a0,
+i.e. t_delay = t_w (a_th / a0 - 1) later (infinite if a0 <= 0: a layer with mu_start >= tan th
+never starts); the delayed model reaches v_inf / 2 at t_half_model + t_delay.  mu_start explains
+the lag if t_half_DEM - t_half_model and t_delay agree within 2 combined standard errors.
 """
 from __future__ import annotations
 
@@ -38,6 +60,7 @@ FULL_MODES = 50
 WINDOWS = (("0_T", 0.0, 1.0), ("T_3T", 1.0, 3.0), ("3T_end", 3.0, math.inf))
 WINDOW_LABELS = {"0_T": "[0, T]", "T_3T": "[T, 3T]", "3T_end": "[3T, end]"}
 ERROR_MODELS = ("eq11", "series", "slip")
+EXTRA_MODELS = ("slip_const", "slip_prop")  # every slip law under its own column (module docstring)
 ERROR_DEFINITION = ("err_<model>_<window> = sum |v_DEM - v_th| / sum |v_th| over the samples of the window "
                     "(relative mean absolute error of v_COM); windows [0, T], [T, 3T], [3T, end] with T = T_1 of "
                     "the model compared (paper's law for eq11 and series, slip law for slip); NaN = window not "
@@ -53,6 +76,17 @@ def _f(attrs, key, default=None):
 
 def _rh(model):
     return model.rheology() if isinstance(model, Model) else model
+
+
+def case_rheology(model, attrs):
+    """theory.Rheology of ``model`` for the case in ``attrs``: its slip length at the case's h_flow.
+
+    A bare theory.Rheology is returned as is; a Model with the proportional slip law gets
+    slip_length_d = lambda h_flow / d with h_flow = flowing_thickness(attrs, nu) (``Model.rheology_at``).
+    """
+    if not isinstance(model, Model):
+        return model
+    return model.rheology_at(flowing_thickness(attrs, model.params["nu"]), _f(attrs, "d"))
 
 
 def relative_error(v_dem, v_th) -> float:
@@ -86,7 +120,7 @@ def theory_thickness(attrs, rh) -> float:
 
 def theory_com_velocity(t, attrs, rh, n_modes=1) -> np.ndarray:
     """Eq. 11 (n_modes = 1) or the full series' depth average for the case in ``attrs`` (on h_flow)."""
-    r = _rh(rh)
+    r = case_rheology(rh, attrs)
     return np.asarray(theory.com_velocity(np.asarray(t, float), theory_thickness(attrs, r), _f(attrs, "d"),
                                           _f(attrs, "theta"), r, g=_f(attrs, "g", 9.81), n_modes=n_modes))
 
@@ -156,9 +190,13 @@ def fit_one_mode(t, v, v_inf0=None, T0=None) -> dict:
     return {"v_inf_fit": float(p[0]), "T_fit": float(p[1]), "v_inf_fit_err": float(e[0]), "T_fit_err": float(e[1])}
 
 
-def com_velocity_errors(com, attrs, rh, n_full=FULL_MODES, slip=None) -> dict:
+def com_velocity_errors(com, attrs, rh, n_full=FULL_MODES, slip=None, extra=None) -> dict:
     """v_COM(t) on the slope against Eq. 11 and the full series (paper's law ``rh``) and the
     full series of the slip law ``slip`` (optional), over the windows of the module docstring.
+
+    ``extra``: {column label: model} of further models (e.g. ``EXTRA_MODELS``), each compared with its
+    full series and its own T: ``err_<label>_<window>``, ``bias_<label>_3T_end``, ``T_<label>``,
+    ``v_inf_<label>``, curve ``v_<label>``.
 
     Returns the curves (``t``, ``v_dem``, ``v_eq11``, ``v_series`` (alias ``v_full``), ``v_slip``),
     T and v_inf of each model (``T``, ``v_inf``, ``T_slip``, ``v_inf_slip``), the error columns,
@@ -176,8 +214,11 @@ def com_velocity_errors(com, attrs, rh, n_full=FULL_MODES, slip=None) -> dict:
            "h": _f(attrs, "h"), "h_d": _f(attrs, "h_d"), "theta": _f(attrs, "theta"),
            "h_flow": theory_thickness(attrs, rp), "t": t, "v_dem": v, "t_end": float(t[-1])}
     notes = []
-    nan_cols = {f"err_{k}_{w}": float("nan") for k in ERROR_MODELS for w, _, _ in WINDOWS}
-    nan_cols.update({f"bias_{k}_3T_end": float("nan") for k in ERROR_MODELS})
+    more = EXTRA_MODELS + tuple(k for k in (extra or {}) if k not in EXTRA_MODELS + ERROR_MODELS)
+    nan_cols = {f"err_{k}_{w}": float("nan") for k in ERROR_MODELS + more for w, _, _ in WINDOWS}
+    nan_cols.update({f"bias_{k}_3T_end": float("nan") for k in ERROR_MODELS + more})
+    nan_cols.update({f"{q}_{k}": float("nan") for k in more for q in ("T", "v_inf")})
+    nan_cols["slip_length_d_slip"] = float("nan")
     out.update(nan_cols)
     g, d, th = _f(attrs, "g", 9.81), _f(attrs, "d"), out["theta"]
     z = np.zeros_like(t)
@@ -200,13 +241,10 @@ def com_velocity_errors(com, attrs, rh, n_full=FULL_MODES, slip=None) -> dict:
         notes += n
     out.update(v_slip=np.full_like(t, np.nan), T_slip=float("nan"), v_inf_slip=float("nan"), h_flow_slip=float("nan"))
     if slip is not None:
-        rs = _rh(slip)
         try:
-            hs = theory_thickness(attrs, rs)
-            vs = np.asarray(theory.com_velocity(t, hs, d, th, rs, g=g, n_modes=n_full))
-            Ts = float(theory.acceleration_time(hs, d, th, rs, g))
-            out.update(v_slip=vs, T_slip=Ts, v_inf_slip=float(theory.steady_com_velocity(hs, d, th, rs, g)),
-                       h_flow_slip=hs)
+            vs, Ts, vis, hs = _slip_curve(t, attrs, slip, n_full)
+            out.update(v_slip=vs, T_slip=Ts, v_inf_slip=vis, h_flow_slip=hs,
+                       slip_length_d_slip=float(case_rheology(slip, attrs).slip_length_d))
             e, n = window_errors(t, v, vs, Ts, "slip")
             out.update(e)
             notes += n
@@ -214,6 +252,14 @@ def com_velocity_errors(com, attrs, rh, n_full=FULL_MODES, slip=None) -> dict:
             notes.append(f"slip theory: {exc}")
     else:
         notes.append("no slip model given")
+    for label, model in (extra or {}).items():
+        try:
+            vs, Ts, vis, _ = _slip_curve(t, attrs, model, n_full)
+            out.update({f"v_{label}": vs, f"T_{label}": Ts, f"v_inf_{label}": vis})
+            e, _n = window_errors(t, v, vs, Ts, label)  # the window notes are those of the slip column
+            out.update(e)
+        except ValueError as exc:
+            notes.append(f"{label} theory: {exc}")
     out.update(fit_one_mode(t, v, vinf, T))
     out.update(_dem_summary(t, v))
     if abs(out["v_dem_late_mean"]) < 0.01 * max(vinf, 1e-12):
@@ -222,21 +268,255 @@ def com_velocity_errors(com, attrs, rh, n_full=FULL_MODES, slip=None) -> dict:
     return out
 
 
+def _slip_curve(t, attrs, model, n_full):
+    """(v_COM(t), T_1, v_inf, h_flow) of the full series of ``model`` for the case in ``attrs``."""
+    rs = case_rheology(model, attrs)
+    d, th, g = _f(attrs, "d"), _f(attrs, "theta"), _f(attrs, "g", 9.81)
+    hs = theory_thickness(attrs, rs)
+    vs = np.asarray(theory.com_velocity(t, hs, d, th, rs, g=g, n_modes=n_full))
+    Ts = float(theory.acceleration_time(hs, d, th, rs, g))
+    return vs, Ts, float(theory.steady_com_velocity(hs, d, th, rs, g)), hs
+
+
 def _dem_summary(t, v) -> dict:
     late = t >= 0.5 * t[-1]
     return {"v_dem_late_mean": float(np.mean(v[late])), "v_dem_end": float(np.mean(v[-max(1, v.size // 20):]))}
 
 
 ERROR_COLUMNS = (("scene", "group", "case", "seed", "h_d", "h", "h_flow", "theta", "t_end", "T", "T_slip",
-                  "t_end_over_T", "v_inf", "v_inf_slip", "v_inf_fit", "v_inf_fit_err", "T_fit", "T_fit_err",
-                  "v_dem_end")
-                 + tuple(f"err_{k}_{w}" for k in ERROR_MODELS for w, _, _ in WINDOWS)
-                 + tuple(f"bias_{k}_3T_end" for k in ERROR_MODELS) + ("note",))
+                  "t_end_over_T", "v_inf", "v_inf_slip", "slip_length_d_slip")
+                 + tuple(f"{q}_{k}" for k in EXTRA_MODELS for q in ("T", "v_inf"))
+                 + ("v_inf_fit", "v_inf_fit_err", "T_fit", "T_fit_err", "v_dem_end")
+                 + tuple(f"err_{k}_{w}" for k in ERROR_MODELS + EXTRA_MODELS for w, _, _ in WINDOWS)
+                 + tuple(f"bias_{k}_3T_end" for k in ERROR_MODELS + EXTRA_MODELS) + ("note",))
 
 
 def error_table(rows: list[dict]) -> list[dict]:
     """The scalar columns of ``com_velocity_errors`` results (for CSV/Markdown), one row per case (seed)."""
     return [{k: r.get(k) for k in ERROR_COLUMNS} for r in rows]
+
+
+# ----------------------------------------------------------------------------- start-up friction
+STARTUP_WINDOWS = (("0.5 s", 0.5, None), ("1 s", 1.0, None), ("0.1 T", None, 0.1))
+STARTUP_MODELS = ("paper", "slip")
+
+
+def initial_acceleration(t, v, t_w) -> dict:
+    """Least-squares line v = v_i + a0 t through the samples with 0 <= t <= t_w [s].
+
+    Returns a0 [m/s^2], its least-squares standard error a0_err, the intercept v_intercept [m/s]
+    and n_samples (NaN with fewer than 3 samples).
+    """
+    t = np.asarray(t, float)
+    v = np.asarray(v, float)
+    m = (t >= 0.0) & (t <= t_w * (1 + 1e-9)) & np.isfinite(v)
+    n = int(np.sum(m))
+    nan = float("nan")
+    if n < 3 or not math.isfinite(t_w):
+        return {"a0": nan, "a0_err": nan, "v_intercept": nan, "n_samples": n}
+    X = np.column_stack([np.ones(n), t[m]])
+    coef, *_ = np.linalg.lstsq(X, v[m], rcond=None)
+    r = v[m] - X @ coef
+    s2 = float(np.sum(r * r)) / (n - 2) if n > 2 else nan
+    cov = s2 * np.linalg.inv(X.T @ X)
+    return {"a0": float(coef[1]), "a0_err": float(math.sqrt(max(cov[1, 1], 0.0))), "v_intercept": float(coef[0]),
+            "n_samples": n}
+
+
+def start_friction(a0, theta, g=9.81) -> float:
+    """mu_start = tan(theta) - a0 / (g cos(theta)): the friction giving a rigid layer the acceleration a0."""
+    th = math.radians(float(theta))
+    return math.tan(th) - float(a0) / (g * math.cos(th))
+
+
+def half_time(t, v, v_inf) -> float:
+    """First time [s] v reaches v_inf / 2 (linear interpolation between samples); NaN if it never does."""
+    t = np.asarray(t, float)
+    v = np.asarray(v, float)
+    if not (math.isfinite(v_inf) and v_inf > 0):
+        return float("nan")
+    half = 0.5 * v_inf
+    above = np.nonzero(v >= half)[0]
+    if above.size == 0:
+        return float("nan")
+    i = int(above[0])
+    if i == 0:
+        return float(t[0])
+    return float(t[i - 1] + (half - v[i - 1]) * (t[i] - t[i - 1]) / (v[i] - v[i - 1]))
+
+
+def startup_delay(a0, a_th, t_w) -> float:
+    """t_w (a_th / a0 - 1) [s]: how much later a layer accelerating at a0 reaches the model's a_th t_w.
+
+    Infinite when a0 <= 0 (that layer never starts), 0 or negative when a0 >= a_th (it is ahead).
+    """
+    if not (math.isfinite(a0) and math.isfinite(a_th) and math.isfinite(t_w)):
+        return float("nan")
+    return float("inf") if a0 <= 0 else float(t_w * (a_th / a0 - 1.0))
+
+
+def startup_friction(com, attrs, rh, slip=None, windows=STARTUP_WINDOWS, n_full=FULL_MODES) -> list[dict]:
+    """Initial acceleration, apparent start-up friction and the lag of one DEM slope run (module docstring).
+
+    ``rh``: the paper's law (``paper`` columns), ``slip``: a slip model (``slip`` columns, optional).
+    One row per window of ``windows`` ((name, t_w [s] or None, t_w / T or None), T of the paper's law):
+    a0, a0_err, mu_start, mu0, dmu = mu_start - mu0, a_plug = g (sin th - mu0 cos th), v_inf_dem,
+    t_half_dem and, per model, a_th_<m> (the same line through the model curve), v_inf_<m>,
+    t_half_<m>, lag_<m> = t_half_dem - t_half_<m> and t_delay_<m> = t_w (a_th / a0 - 1).
+    """
+    m = slope_part(com)
+    t = np.asarray(com["time"], float)[m]
+    t = t - t[0]
+    v = np.asarray(com["v_com"], float)[m]
+    rp = case_rheology(rh, attrs)
+    d, th, g = _f(attrs, "d"), _f(attrs, "theta"), _f(attrs, "g", 9.81)
+    hf = theory_thickness(attrs, rp)
+    T = float(theory.acceleration_time(hf, d, th, rp, g))
+    curves = {"paper": (np.asarray(theory.com_velocity(t, hf, d, th, rp, g=g, n_modes=n_full)),
+                        float(theory.steady_com_velocity(hf, d, th, rp, g)))}
+    if slip is not None:
+        vs, _, vis, _ = _slip_curve(t, attrs, slip, n_full)
+        curves["slip"] = (vs, vis)
+    late = t >= 0.5 * t[-1]
+    v_inf_dem = float(np.mean(v[late]))
+    t_half_dem = half_time(t, v, v_inf_dem)
+    thr = math.radians(th)
+    a_plug = g * (math.sin(thr) - rp.mu0 * math.cos(thr))
+    rows = []
+    for name, tw_abs, tw_T in windows:
+        t_w = float(tw_abs) if tw_abs is not None else float(tw_T) * T
+        fit = initial_acceleration(t, v, t_w)
+        mu_s = start_friction(fit["a0"], th, g) if math.isfinite(fit["a0"]) else float("nan")
+        row = {"scene": str(attrs.get("scene", "")), "group": ensemble.group_name(attrs.get("case", "")),
+               "case": str(attrs.get("case", "")), "seed": attrs.get("seed"), "h_d": _f(attrs, "h_d"),
+               "theta": th, "window": name, "t_w": t_w, "T_paper": T, "n_samples": fit["n_samples"],
+               "a0": fit["a0"], "a0_err": fit["a0_err"], "v_intercept": fit["v_intercept"], "mu_start": mu_s,
+               "mu0": rp.mu0, "dmu": mu_s - rp.mu0, "tan_theta": math.tan(thr), "a_plug": a_plug,
+               "v_inf_dem": v_inf_dem, "t_half_dem": t_half_dem}
+        for label in STARTUP_MODELS:
+            if label not in curves:
+                row.update({f"{q}_{label}": float("nan") for q in ("a_th", "v_inf", "t_half", "lag", "t_delay")})
+                continue
+            vc, vinf = curves[label]
+            a_th = initial_acceleration(t, vc, t_w)["a0"]
+            th_half = half_time(t, vc, vinf)
+            row.update({f"a_th_{label}": a_th, f"v_inf_{label}": vinf, f"t_half_{label}": th_half,
+                        f"lag_{label}": t_half_dem - th_half, f"t_delay_{label}": startup_delay(fit["a0"], a_th, t_w)})
+        rows.append(row)
+    return rows
+
+
+def _startup_verdict(lag, lag_sem, delay, delay_sd, a0, a_th) -> tuple[str, object]:
+    """(text, explains: True / False / None) for one group and window (module docstring)."""
+    if not (math.isfinite(lag) and math.isfinite(a0) and math.isfinite(a_th)):
+        return "not measured", None
+    if lag <= 0:
+        return f"no lag to explain (DEM reaches v∞/2 {-lag:.3g} s earlier)", None
+    if a0 <= 0:
+        return (f"no: a0 = {a0:.3g} m/s² ≤ 0, μ_start ≥ tan θ: a layer with this friction would never start, "
+                "the DEM stalls instead of starting late"), False
+    if a0 >= a_th:
+        return (f"no: the DEM starts at least as fast as the model (a0 = {a0:.3g} ≥ a_th = {a_th:.3g} m/s², "
+                f"μ_start below the model's friction); the lag of {lag:.3g} s builds up after the window"), False
+    tol = 2.0 * math.hypot(np.nan_to_num(lag_sem), np.nan_to_num(delay_sd))
+    frac = delay / lag
+    if abs(lag - delay) <= tol:
+        return (f"yes: delay {delay:.3g} ± {delay_sd:.2g} s against the lag {lag:.3g} ± {lag_sem:.2g} s "
+                f"({100 * frac:.0f} %)"), True
+    return (f"no: μ_start delays the model by {delay:.3g} ± {delay_sd:.2g} s, {100 * frac:.0f} % of the lag "
+            f"{lag:.3g} ± {lag_sem:.2g} s"), False
+
+
+def startup_table(rows: list[dict]) -> list[dict]:
+    """One row per (thickness/angle group, window), seeds pooled, from ``startup_friction`` rows.
+
+    Per seed (space-separated): a0 and mu_start; mean ± sem over seeds of a0, mu_start, dmu,
+    t_half_dem and lag_<model>; the delay from the seed-mean a0, t_delay_<model> = t_w (a_th/a0 - 1)
+    with its 1-sigma from sem(a0) (linearised); explained_<model> = t_delay / lag; verdict_<model>.
+    """
+    out = []
+    keyed: dict = {}
+    for r in rows:
+        keyed.setdefault((r["scene"], r["group"], r["window"]), []).append(r)
+    for (scene, grp, win), g in keyed.items():
+        g = sorted(g, key=lambda r: (r.get("seed") is None, r.get("seed") or 0))
+        r0 = g[0]
+        row = {"scene": scene, "group": grp, "h_d": r0["h_d"], "theta": r0["theta"], "window": win,
+               "t_w": float(np.mean([r["t_w"] for r in g])), "n_seeds": len(g),
+               "seeds": " ".join(str(r.get("seed")) for r in g),
+               "a0_per_seed": " ".join(f"{r['a0']:.3g}" for r in g),
+               "mu_start_per_seed": " ".join(f"{r['mu_start']:.4f}" for r in g)}
+        for k in ("a0", "mu_start", "dmu", "t_half_dem", "v_inf_dem"):
+            st = ensemble.mean_sem([r[k] for r in g])
+            row[f"{k}_mean"], row[f"{k}_sem"] = st["mean"], st["sem"]
+        row.update(mu0=r0["mu0"], tan_theta=r0["tan_theta"], a_plug=r0["a_plug"])
+        a0, a0_sem = row["a0_mean"], row["a0_sem"]
+        for label in STARTUP_MODELS:
+            a_th = float(np.mean([r[f"a_th_{label}"] for r in g]))
+            lag = ensemble.mean_sem([r[f"lag_{label}"] for r in g])
+            delay = startup_delay(a0, a_th, row["t_w"])
+            dsd = (row["t_w"] * a_th / a0**2 * a0_sem if a0 > 0 and math.isfinite(a0_sem) else float("nan"))
+            text, _ = _startup_verdict(lag["mean"], lag["sem"], delay, dsd, a0, a_th)
+            row.update({f"a_th_{label}": a_th, f"t_half_{label}": float(np.mean([r[f"t_half_{label}"] for r in g])),
+                        f"lag_{label}_mean": lag["mean"], f"lag_{label}_sem": lag["sem"],
+                        f"t_delay_{label}": delay, f"t_delay_{label}_sd": dsd,
+                        f"explained_{label}": (delay / lag["mean"] if math.isfinite(delay) and lag["mean"]
+                                               else float("nan")),
+                        f"verdict_{label}": text})
+        row["note"] = "one seed: sem not resolved" if len(g) < 2 else ""
+        out.append(row)
+    return out
+
+
+def startup_notes(table: list[dict], slip_name: str = "slip") -> list[str]:
+    """Header lines of ``fig3_startup.md``: definitions and, for the thinnest layer, whether μ_start explains it."""
+    lines = [
+        "Figure 3 start-up: does a start-up friction above μ₀ explain the slower start of the DEM layers?",
+        "a0 = slope of a least-squares line v_COM = v_i + a0 t through the DEM samples with 0 ≤ t ≤ t_w (windows "
+        "0.5 s, 1 s and 0.1 T, T of the paper's law); μ_start = tan θ − a0/(g cos θ) (the friction of a rigid layer "
+        "with that acceleration), per seed and mean ± sem over seeds; a_plug = g (sin θ − μ₀ cos θ), the start of "
+        "the theory's layer; dmu = μ_start − μ₀.",
+        "Lag: t_half = time to reach half of v∞ (DEM: v∞ = mean v_COM over the second half of the run; model: its "
+        "own v∞); lag_<model> = t_half_DEM − t_half_<model>.  Delay a μ_start would cause: t_delay = t_w (a_th/a0 − 1)"
+        ", the time a layer accelerating at a0 needs beyond t_w to reach the model's velocity a_th t_w at t_w (a_th: "
+        "the same line through the model curve), from the seed-mean a0 (1σ from its sem); the delayed model reaches "
+        "v∞/2 at t_half_<model> + t_delay.  'yes' when lag and t_delay agree within 2 combined standard errors.",
+        f"Models: paper = full series of the paper's law; slip = full series of the figures' slip model ({slip_name}).",
+    ]
+    if not table:
+        return lines
+    hmin = min(r["h_d"] for r in table)
+    thin = [r for r in table if r["h_d"] == hmin]
+    parts = []
+    for r in thin:
+        parts.append(f"window {r['window']} (t_w = {r['t_w']:.2g} s): μ_start = {r['mu_start_mean']:.4f} ± "
+                     f"{r['mu_start_sem']:.2g} (μ₀ = {r['mu0']:.4f}, tan θ = {r['tan_theta']:.4f}; seeds "
+                     f"{r['mu_start_per_seed']}); against {slip_name}: {r['verdict_slip']}; against the paper's "
+                     f"law: {r['verdict_paper']}")
+    ref = "slip" if any(r["verdict_slip"] != "not measured" for r in thin) else "paper"
+    yes = [r for r in thin if r[f"verdict_{ref}"].startswith("yes")]
+    answer = ("yes, within the errors, for window(s) " + ", ".join(r["window"] for r in yes) if yes else "no")
+    answer += f" (against {slip_name if ref == 'slip' else 'the paper' + chr(39) + 's law'})"
+    lines.append(f"Does μ_start explain the lag of the {hmin:g} d layer over [0, T]? {answer}.  "
+                 + "; ".join(parts) + ".")
+    for h in sorted({r["h_d"] for r in table} - {hmin}):
+        rs = [r for r in table if r["h_d"] == h]
+        text = (f"For comparison, the {h:g} d layer: lag against {slip_name} {rs[0]['lag_slip_mean']:.3g} ± "
+                f"{rs[0]['lag_slip_sem']:.2g} s, against the paper's law {rs[0]['lag_paper_mean']:.3g} ± "
+                f"{rs[0]['lag_paper_sem']:.2g} s, with μ_start = "
+                + ", ".join(f"{r['mu_start_mean']:.4f} ± {r['mu_start_sem']:.2g} ({r['window']})" for r in rs))
+        t0 = thin[0]
+        less_lag = (t0["lag_slip_mean"] - rs[0]["lag_slip_mean"]
+                    > 2 * math.hypot(np.nan_to_num(t0["lag_slip_sem"]), np.nan_to_num(rs[0]["lag_slip_sem"])))
+        same = {r["window"]: r for r in rs}
+        as_large = [r["window"] for r in thin if r["window"] in same
+                    and same[r["window"]]["mu_start_mean"] >= r["mu_start_mean"] - 2 * math.hypot(
+                        np.nan_to_num(r["mu_start_sem"]), np.nan_to_num(same[r["window"]]["mu_start_sem"]))]
+        if less_lag and as_large:
+            text += (f"; in window(s) {', '.join(as_large)} its μ_start is not smaller than the {hmin:g} d layer's "
+                     "(within 2 combined sem), yet it lags much less: the start-up friction does not set the lag")
+        lines.append(text + ".")
+    return lines
 
 
 # ----------------------------------------------------------------------------- flat plane

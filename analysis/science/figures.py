@@ -14,7 +14,10 @@ Conventions in every figure:
 * Theory curves carry the 1-sigma band of the calibrated parameters' covariance
   (``analysis.science.bands.theory_band``, linearised).
 * The paper's law (no basal slip) is the default model; Figure 3 and the calibration figure also
-  draw the law with basal slip.
+  draw the laws with basal slip: one constant slip length (``slip``) and a slip length proportional
+  to the flowing thickness (``slip_proportional``, a constant slip share).  Figure 3's "slip" curve
+  and error column is the slip law with the lower chi^2/dof in the calibration (``figure_slip_model``
+  of rheology.json); the other slip law is drawn thin and compared in its own columns.
 """
 from __future__ import annotations
 
@@ -26,7 +29,7 @@ import numpy as np
 
 import theory
 from analysis.science import compare, ensemble
-from analysis.science.models import PAPER, SLIP, as_model, flowing_thickness
+from analysis.science.models import PAPER, SLIP, SLIP_PROP, as_model, flowing_thickness, mass_thickness
 from analysis.science.tables import write_table
 
 
@@ -72,12 +75,15 @@ def _dem_curve(ax, ens, color, label):
 
 
 def _band(ax, x, band, color, style, label=None, lw=1.2, horizontal=False):
+    """Central curve (``style``: a format string or a matplotlib dash tuple) and its shaded band."""
+    kw = {} if isinstance(style, str) else {"linestyle": style}
+    fmt = (style,) if isinstance(style, str) else ()
     if horizontal:
-        ax.plot(band.central, x, style, color=color, lw=lw, label=label)
+        ax.plot(band.central, x, *fmt, color=color, lw=lw, label=label, **kw)
         if np.any(band.hi > band.lo):
             ax.fill_betweenx(x, band.lo, band.hi, color=color, alpha=0.18, lw=0)
     else:
-        ax.plot(x, band.central, style, color=color, lw=lw, label=label)
+        ax.plot(x, band.central, *fmt, color=color, lw=lw, label=label, **kw)
         if np.any(band.hi > band.lo):
             ax.fill_between(x, band.lo, band.hi, color=color, alpha=0.18, lw=0)
 
@@ -126,6 +132,11 @@ def fig3_ensemble(rows: list[dict]) -> list[dict]:
         row.update(v_inf_paper=float(np.mean([r["v_inf"] for r in g])), T_paper=float(np.mean([r["T"] for r in g])),
                    v_inf_slip=float(np.mean([r["v_inf_slip"] for r in g])),
                    T_slip=float(np.mean([r["T_slip"] for r in g])))
+        for label in compare.EXTRA_MODELS:
+            for q in ("v_inf", "T"):
+                vals = [r.get(f"{q}_{label}") for r in g]
+                vals = [float(x) for x in vals if x is not None]
+                row[f"{q}_{label}"] = float(np.mean(vals)) if vals else float("nan")
         for c in err_cols:
             s = ensemble.mean_sem([r.get(c) for r in g])
             row[f"{c}_mean"], row[f"{c}_sem"] = s["mean"], s["sem"]
@@ -159,7 +170,8 @@ FIG3_NOTES = [
     "v_inf, T_fit: per seed, least-squares fit of v_COM(t) = v_inf (1 - exp(-t/T)) (the shape of Eq. 11, "
     "free v_inf and T); *_mean ± *_sem over seeds (sem = std/sqrt(n), NaN for one seed: not resolved); "
     "*_resolved = 2 sem, the smallest difference between two such means the ensemble resolves.",
-    "v_inf_paper, T_paper: the paper's law on h_flow; v_inf_slip, T_slip: the law with basal slip.",
+    "v_inf_paper, T_paper: the paper's law on h_flow; v_inf_slip, T_slip: the law with basal slip; "
+    "v_inf_slip_const, T_slip_const / v_inf_slip_prop, T_slip_prop: each slip law.",
     "err_*: " + compare.ERROR_DEFINITION + "; mean and sem over seeds.",
 ]
 FIG3_ERROR_NOTES = [
@@ -171,22 +183,33 @@ FIG3_ERROR_NOTES = [
 ]
 
 
-def figure3(cases, rh, n_full=compare.FULL_MODES, slip=None, n_band=160):
+def fig3_slip_notes(slip_name, choice=None) -> list[str]:
+    """The notes line naming Figure 3's slip model and the columns of each slip law."""
+    why = f": {choice}" if choice else " (the lower χ²/dof of the slip fits)"
+    return [f"slip = {slip_name}, the slip law of the figures, chosen in the calibration{why}; slip_const = constant slip length ℓ (model slip), slip_prop = slip length ∝ "
+            "h_flow (model slip_proportional, each case with slip_length_d = λ h_flow / d), each with its own T_1."]
+
+
+def figure3(cases, rh, n_full=compare.FULL_MODES, slip=None, n_band=160, extra=None):
     """v_COM(t) per thickness: DEM ensemble (mean, sem band, seed range), Eq. 11 dashed, full series
     dotted (paper's law) and the full series with basal slip dash-dotted, each with its band.
 
     ``cases``: list of (com datasets, attrs), any number of seeds per group.  ``rh``: the paper
-    model, ``slip``: the slip model (optional).  Returns (fig, rows): rows = per-seed error rows
-    (``compare.error_table``); the ensemble table is ``fig3_ensemble(rows)``.
+    model, ``slip``: the slip model (optional, the "slip" columns).  ``extra``: {column label: model}
+    (``compare.EXTRA_MODELS``: slip_const, slip_prop), compared in their own columns; those that are
+    not ``slip`` are drawn thin (dash-dot-dot) with their band.  Returns (fig, rows): rows = per-seed
+    error rows (``compare.error_table``); the ensemble table is ``fig3_ensemble(rows)``.
     """
     paper, slipm = _models(rh, slip)
+    extra = {k: as_model(m) for k, m in (extra or {}).items() if m is not None}
     fig, ax = plt.subplots(figsize=(6.6, 4.8))
     rows = []
     groups = ensemble.group(cases)
     groups.sort(key=lambda g: float(g[0][1]["h"]))
     colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(len(groups), 1)))
     for k, g in enumerate(groups):
-        res = [compare.com_velocity_errors(com, attrs, paper, n_full=n_full, slip=slipm) for com, attrs in g]
+        res = [compare.com_velocity_errors(com, attrs, paper, n_full=n_full, slip=slipm, extra=extra)
+               for com, attrs in g]
         rows += res
         c = colors[k]
         ens = ensemble.curve_ensemble([r["t"] for r in res], [r["v_dem"] for r in res])
@@ -194,6 +217,7 @@ def figure3(cases, rh, n_full=compare.FULL_MODES, slip=None, n_band=160):
         lab = f"h = {r0['h_d']:g} d (h_flow = {r0['h_flow']:.2f} m), {len(g)} seed{'s' if len(g) > 1 else ''}: DEM"
         _dem_curve(ax, ens, c, lab)
         ga = group_attrs([a for _, a in g])
+        mh, dd = mass_thickness(ga), float(ga["d"])
         tg = np.linspace(0.0, ens["t"][-1], n_band)
         try:
             b11 = paper.band(lambda r, ga=ga: compare.theory_com_velocity(tg, ga, r, 1))
@@ -204,8 +228,18 @@ def figure3(cases, rh, n_full=compare.FULL_MODES, slip=None, n_band=160):
             pass
         if slipm is not None:
             try:
-                bsl = slipm.band(lambda r, ga=ga: compare.theory_com_velocity(tg, ga, r, n_full))
-                _band(ax, tg, bsl, c, "-.", "series with basal slip" if k == 0 else None, lw=1.2)
+                bsl = slipm.band(lambda r, ga=ga: compare.theory_com_velocity(tg, ga, r, n_full), mass_h=mh, d=dd)
+                _band(ax, tg, bsl, c, "-.", f"series with basal slip ({_slip_label(slipm)}): 'slip' columns"
+                      if k == 0 else None, lw=1.2)
+            except ValueError:
+                pass
+        for m in extra.values():
+            if slipm is not None and m.name == slipm.name:
+                continue
+            try:
+                bx = m.band(lambda r, ga=ga: compare.theory_com_velocity(tg, ga, r, n_full), mass_h=mh, d=dd)
+                _band(ax, tg, bx, c, (0, (4, 1.5, 1, 1.5, 1, 1.5)),
+                      f"series with basal slip ({_slip_label(m)})" if k == 0 else None, lw=0.8)
             except ValueError:
                 pass
         if math.isfinite(r0["T"]):
@@ -219,10 +253,20 @@ def figure3(cases, rh, n_full=compare.FULL_MODES, slip=None, n_band=160):
                  fontsize=10)
     ax.legend(fontsize=6.5, loc="lower right")
     ax.grid(alpha=0.3)
-    fig.subplots_adjust(bottom=0.24)
+    others = [m for m in extra.values() if slipm is None or m.name != slipm.name]
+    fig.subplots_adjust(bottom=0.24 + 0.03 * len(others))
     _footer(fig, provenance([a for _, a in cases]) + "; DEM: mean over seeds, dark band ± sem, light band seed "
-            "range; theory bands: 1σ of the calibrated covariance", [paper, slipm])
+            "range; theory bands: 1σ of the calibrated covariance", [paper, slipm] + others)
     return fig, compare.error_table(rows)
+
+
+def _slip_label(m) -> str:
+    """Short legend text of a slip model: its law and value."""
+    if m.slip_law == "proportional":
+        return f"ℓ = λ h_flow, λ = {m.params['slip_ratio']:.3g}"
+    if m.slip_law == "constant":
+        return f"ℓ = {m.params['slip_length_d']:.3g} d"
+    return m.name
 
 
 # ----------------------------------------------------------------------------- Figure 4
@@ -440,14 +484,16 @@ def figure5(cases, rh, solver=True):
 def figure_mu_of_I(cal, cases, check_rows=None):
     """Three panels: (a) mu(I): bulk points, group means, Eq. 5 with its band, saturating law;
     (b) steady profiles against height above the base: DEM group means vs the paper's law and the
-    law with slip (bands); (c) the calibration check: model / DEM - 1 of the steady v_COM for both
-    models, held-out flows open, +-5 % shaded."""
+    two slip laws (constant ℓ dash-dotted, ℓ ∝ h_flow dotted; bands); (c) the calibration check:
+    model / DEM - 1 of the steady v_COM for the three models, held-out flows open, +-5 % shaded."""
     from analysis.science.calibration import calibration_check, mu_saturating
 
     if check_rows is None:
         check_rows, _ = calibration_check(cal, cases, [c.get("in_fit", True) for c in cal.cases])
     paper = cal.models[PAPER]
     slipm = cal.models.get(SLIP)
+    propm = cal.models.get(SLIP_PROP)
+    chosen = getattr(cal, "slip_model", SLIP)
     fig, axs = plt.subplots(1, 3, figsize=(13.5, 4.8))
     ax = axs[0]
     groups = ensemble.group(cases, attrs_of=lambda c: c.attrs)
@@ -508,20 +554,25 @@ def figure_mu_of_I(cal, cases, check_rows=None):
             zz = np.linspace(0.0, hf, 80)
             return theory.steady_profile(hf - zz, hf, c0.d, c0.theta, r, g_)
 
-        for model, style in ((paper, "--"), (slipm, "-.")):
+        for model, style in ((paper, "--"), (slipm, "-."), (propm, ":")):
             if model is None:
                 continue
             try:
-                bb = model.band(prof)
+                bb = model.band(prof, mass_h=mh, d=c0.d)
             except ValueError:
                 continue
             hf = mh / model.params["nu"]
             _band(ax, np.linspace(0.0, hf, 80) / c0.d, bb, col, style, horizontal=True, lw=1.0)
     ax.plot([], [], "k-", label="DEM (mean over seeds)")
     ax.plot([], [], "k--", label="paper's law (no slip)")
+    star = {SLIP: "", SLIP_PROP: ""}
+    star[chosen] = " (figures)"
     if slipm is not None:
         ax.plot([], [], "k-.", label=f"with slip, ℓ = {slipm.params['slip_length_d']:.2f} "
-                                     f"± {slipm.errors['slip_length_d']:.2f} d")
+                                     f"± {slipm.errors['slip_length_d']:.2f} d{star[SLIP]}")
+    if propm is not None:
+        ax.plot([], [], "k:", label=f"with slip ∝ h_flow, λ = ℓ/h_flow = {propm.params['slip_ratio']:.3f} "
+                                    f"± {propm.errors['slip_ratio']:.3f}{star[SLIP_PROP]}")
     ax.set_xlabel("v [m/s]")
     ax.set_ylabel("height above the base [d]")
     ax.set_ylim(bottom=0)
@@ -535,7 +586,7 @@ def figure_mu_of_I(cal, cases, check_rows=None):
     ax.axhspan(-100 * aim, 100 * aim, color="0.9")
     ax.axhline(0, color="0.5", lw=0.8)
     for k, rr in enumerate(check_rows):
-        for name, mk, col, dx in ((PAPER, "s", "C1", -0.12), (SLIP, "o", "C0", 0.12)):
+        for name, mk, col, dx in ((PAPER, "s", "C1", -0.18), (SLIP, "o", "C0", 0.0), (SLIP_PROP, "^", "C2", 0.18)):
             key = f"err_{name}"
             if key not in rr:
                 continue
@@ -545,7 +596,8 @@ def figure_mu_of_I(cal, cases, check_rows=None):
             rel_err = math.hypot(np.nan_to_num(sd_m) / vd, np.nan_to_num(sem) * rr[f"v_model_{name}"] / vd**2)
             ax.errorbar([k + dx], [100 * rr[key]], yerr=[100 * rel_err], fmt=mk, color=col,
                         mfc=col if rr["in_fit"] else "none", ms=6,
-                        label=({PAPER: "paper's law", SLIP: "with basal slip"}[name] if k == 0 else None))
+                        label=({PAPER: "paper's law", SLIP: "slip, constant ℓ" + star[SLIP],
+                                SLIP_PROP: "slip, ℓ ∝ h_flow" + star[SLIP_PROP]}[name] if k == 0 else None))
     ax.set_xticks(range(len(check_rows)))
     ax.set_xticklabels([f"{rr['group']}" + ("" if rr["in_fit"] else "\n(held out)") for rr in check_rows],
                        rotation=45, ha="right", fontsize=6.5)
@@ -555,7 +607,8 @@ def figure_mu_of_I(cal, cases, check_rows=None):
     ax.grid(alpha=0.3)
     fig.subplots_adjust(bottom=0.3, wspace=0.3)
     _footer(fig, provenance([c.attrs for c in cases]) + f"; ν_flow = {cal.nu:.4g} ± {cal.nu_err:.2g}; "
-            f"slip: {cal.slip.get('verdict', '')}", [paper, slipm], width=200)
+            f"slip: {cal.slip.get('verdict', '')}; ℓ ∝ h_flow: {cal.slip.get('verdict_proportional', '')}; "
+            f"figures use {chosen}", [paper, slipm, propm], width=200)
     return fig
 
 
@@ -567,10 +620,26 @@ def _load(paths):
 
 
 def _model_pair(path):
+    """(paper model, the figures' slip model) from rheology.json (``figure_slip_model``; "slip" in older files)."""
+    from analysis.science.models import figure_slip_model, load_models
+
+    models = load_models(path)
+    return models[PAPER], models.get(figure_slip_model(path), models.get(SLIP))
+
+
+def _slip_models(path) -> dict:
+    """{Figure 3 column label: model} of every slip law in rheology.json (``compare.EXTRA_MODELS``)."""
     from analysis.science.models import load_models
 
     models = load_models(path)
-    return models[PAPER], models.get(SLIP)
+    return {label: models[name] for label, name in zip(compare.EXTRA_MODELS, (SLIP, SLIP_PROP)) if name in models}
+
+
+def _slip_choice(path) -> str:
+    import json
+
+    with open(path) as fh:
+        return (json.load(fh).get("slip_model_choice") or {}).get("reason", "")
 
 
 def make_calibration(com_paths, profile_paths, json_path, figure_path, table_path=None, in_fit=None,
@@ -599,29 +668,58 @@ def make_calibration(com_paths, profile_paths, json_path, figure_path, table_pat
         write_table(cal.cases, csv_path=table_path)
     if ensemble_csv is not None:
         write_table(cal.groups, csv_path=ensemble_csv)
-    notes = cal_mod.CHECK_NOTES + cal_mod.check_summary_lines(summary) + [
-        f"Slip law ({cal.slip['slip_velocity']} slip velocity): ℓ = "
-        f"{cal.models[SLIP].params['slip_length_d']:.3g} ± {cal.models[SLIP].errors['slip_length_d']:.2g} d; "
-        + cal.slip["verdict"] + "."]
+    notes = cal_mod.CHECK_NOTES + cal_mod.check_summary_lines(summary) + cal_mod.slip_lines(cal)
     if check_csv is not None or check_md is not None:
         write_table(rows, check_csv, check_md, notes=notes)
     print(json.dumps({k: getattr(cal, k) for k in ("mu0", "mu0_err", "beta", "beta_err", "nu", "nu_err")}))
     print(json.dumps({"slip_length_d": cal.models[SLIP].params["slip_length_d"],
-                      "slip_length_d_err": cal.models[SLIP].errors["slip_length_d"], **cal_mod._clean(summary)}))
+                      "slip_length_d_err": cal.models[SLIP].errors["slip_length_d"],
+                      "slip_ratio": cal.models[SLIP_PROP].params["slip_ratio"],
+                      "slip_ratio_err": cal.models[SLIP_PROP].errors["slip_ratio"],
+                      "figure_slip_model": cal.slip_model, **cal_mod._clean(summary)}))
     return cal
 
 
-def make_figure3(com_paths, rheology_path, figure_path, csv_path, md_path, ensemble_csv=None, ensemble_md=None):
+STARTUP_NAMES = ("fig3_startup.csv", "fig3_startup.md")
+
+
+def make_figure3(com_paths, rheology_path, figure_path, csv_path, md_path, ensemble_csv=None, ensemble_md=None,
+                 startup_csv=None, startup_md=None):
+    """Figure 3, its error and ensemble tables and the start-up table (``compare.startup_table``).
+
+    ``startup_csv``/``startup_md`` default to ``fig3_startup.csv``/``.md`` next to ``csv_path`` (the fig3
+    rule's outputs; its script passes the first seven arguments only).
+    """
+    from pathlib import Path
+
     paper, slipm = _model_pair(rheology_path)
-    fig, rows = figure3(_load(com_paths), paper, slip=slipm)
+    slip_note = fig3_slip_notes(slipm.name if slipm is not None else "none", _slip_choice(rheology_path))
+    cases = _load(com_paths)
+    fig, rows = figure3(cases, paper, slip=slipm, extra=_slip_models(rheology_path))
     fig.savefig(figure_path, dpi=150)
     plt.close(fig)
-    write_table(rows, csv_path, md_path, notes=FIG3_ERROR_NOTES)
+    write_table(rows, csv_path, md_path, notes=FIG3_ERROR_NOTES + slip_note)
     ens = fig3_ensemble(rows)
     if ensemble_csv is not None or ensemble_md is not None:
-        write_table(ens, ensemble_csv, ensemble_md, notes=FIG3_NOTES)
+        write_table(ens, ensemble_csv, ensemble_md, notes=FIG3_NOTES + slip_note)
+    if startup_csv is None and startup_md is None:
+        startup_csv, startup_md = (Path(csv_path).with_name(n) for n in STARTUP_NAMES)
+    start, skipped = [], []
+    for com, attrs in cases:
+        try:
+            start += compare.startup_friction(com, attrs, paper, slip=slipm)
+        except ValueError as exc:  # theory without flow (theta <= atan mu0): no model to compare with
+            skipped.append(f"{attrs.get('scene', '')}/{attrs.get('case', '')}: {exc}")
+    table = compare.startup_table(start)
+    notes = compare.startup_notes(table, slipm.name if slipm is not None else "none")
+    if skipped:
+        notes.append("Not in the table (theory error): " + "; ".join(skipped) + ".")
+    write_table(table, startup_csv, startup_md, notes=notes)
     for r in ens:
         print(r)
+    for r in table:
+        print({k: r[k] for k in ("group", "window", "a0_mean", "mu_start_mean", "mu_start_sem", "mu0",
+                                 "lag_slip_mean", "t_delay_slip", "verdict_slip")})
     return rows, ens
 
 

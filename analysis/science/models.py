@@ -1,9 +1,17 @@
 """Calibrated models handed to the theory: parameters, their covariance, and the flowing thickness.
 
 A ``Model`` is one rheology of ``rheology.json`` (``"paper"``: mu(I) with the rough, no-slip
-base, the default; ``"slip"``: the same mu(I) plus a Navier basal slip length), with the
-covariance of its parameters, so that every theory curve can carry a band
-(``analysis.science.bands.theory_band``).
+base, the default; ``"slip"``: the same mu(I) plus one constant Navier basal slip length
+ell = ``slip_length_d`` d; ``"slip_proportional"``: the same mu(I) plus a slip length proportional
+to the flowing thickness, ell = lambda h_flow with lambda = ``slip_ratio`` constant, i.e. a constant
+slip share u_slip / v_COM = 5 lambda / (2 + 5 lambda)), with the covariance of its parameters, so
+that every theory curve can carry a band (``analysis.science.bands.theory_band``).
+
+Slip laws (``Model.slip_law``): "none", "constant" (parameter ``slip_length_d``) or
+"proportional" (parameter ``slip_ratio``).  A proportional model has no single
+``theory.Rheology``: its slip length depends on the case, slip_length_d = lambda h_flow / d, so it
+is built per case with ``Model.rheology_at(h_flow, d)``, and its bands with
+``Model.band(fn, mass_h=..., d=...)`` (h_flow = mass_h / nu follows the sampled nu).
 
 Thickness handed to the theory (``flowing_thickness``): the theory's layer has uniform solid
 fraction nu, so the thickness that carries the DEM's mass at the calibrated flowing solid
@@ -26,9 +34,22 @@ import numpy as np
 
 import theory
 
-PAPER, SLIP = "paper", "slip"
+PAPER, SLIP, SLIP_PROP = "paper", "slip", "slip_proportional"
 PARAMS_PAPER = ("mu0", "beta", "nu")
 PARAMS_SLIP = ("mu0", "beta", "nu", "slip_length_d")
+PARAMS_SLIP_PROP = ("mu0", "beta", "nu", "slip_ratio")
+
+
+def slip_share(slip_ratio: float) -> float:
+    """u_slip / v_COM,inf = 5 lambda / (2 + 5 lambda) of the theory's steady state (lambda = ell / h)."""
+    lam = float(slip_ratio)
+    return 5.0 * lam / (2.0 + 5.0 * lam)
+
+
+def slip_ratio_of_share(share: float) -> float:
+    """lambda = 2 s / (5 (1 - s)), the inverse of ``slip_share``."""
+    s = float(share)
+    return 2.0 * s / (5.0 * (1.0 - s))
 
 
 def _num(attrs, key):
@@ -56,9 +77,19 @@ def flowing_thickness(attrs, nu_flow) -> float:
     return h * nu_s / float(nu_flow)
 
 
-def rheology_from(p: dict) -> theory.Rheology:
-    """theory.Rheology from a parameter dict (mu0, beta, nu[, slip_length_d])."""
-    slip = float(p.get("slip_length_d", 0.0))
+def rheology_from(p: dict, h_flow=None, d=None) -> theory.Rheology:
+    """theory.Rheology from a parameter dict (mu0, beta, nu[, slip_length_d | slip_ratio]).
+
+    With ``slip_ratio`` (slip length proportional to the flowing thickness) the thickness is
+    needed: slip_length_d = slip_ratio h_flow / d (``h_flow``, ``d`` in m); ValueError without it.
+    """
+    if "slip_ratio" in p:
+        if h_flow is None or d is None:
+            raise ValueError("slip length proportional to the flowing thickness (slip_ratio): the rheology "
+                             "depends on the case, give h_flow and d (Model.rheology_at)")
+        slip = float(p["slip_ratio"]) * float(h_flow) / float(d)
+    else:
+        slip = float(p.get("slip_length_d", 0.0))
     if slip != 0.0:
         return theory.Rheology(mu0=float(p["mu0"]), beta=float(p["beta"]), nu=float(p["nu"]), slip_length_d=slip)
     return theory.Rheology(mu0=float(p["mu0"]), beta=float(p["beta"]), nu=float(p["nu"]))
@@ -87,19 +118,62 @@ class Model:
         return {k: float(math.sqrt(max(self.cov[i, i], 0.0))) for i, k in enumerate(self.params)}
 
     @property
-    def has_slip(self) -> bool:
-        return self.params.get("slip_length_d", 0.0) > 0
+    def slip_law(self) -> str:
+        """"proportional" (ell = slip_ratio h_flow), "constant" (ell = slip_length_d d) or "none"."""
+        if "slip_ratio" in self.params:
+            return "proportional"
+        return "constant" if "slip_length_d" in self.params else "none"
 
-    def rheology(self, p: dict | None = None) -> theory.Rheology:
+    @property
+    def has_slip(self) -> bool:
+        return self.params.get("slip_length_d", 0.0) > 0 or self.params.get("slip_ratio", 0.0) > 0
+
+    @property
+    def needs_thickness(self) -> bool:
+        """True when the rheology depends on the case's flowing thickness (proportional slip law)."""
+        return self.slip_law == "proportional"
+
+    @property
+    def slip_share(self) -> tuple[float, float]:
+        """(u_slip / v_COM, its 1-sigma) of a proportional model: 5 lambda / (2 + 5 lambda); NaN otherwise."""
+        if self.slip_law != "proportional":
+            return float("nan"), float("nan")
+        lam = self.params["slip_ratio"]
+        return slip_share(lam), 10.0 / (2.0 + 5.0 * lam) ** 2 * self.errors["slip_ratio"]
+
+    def rheology(self, p: dict | None = None, h_flow=None, d=None) -> theory.Rheology:
+        """theory.Rheology of the model (parameters ``p`` override); a proportional model needs h_flow, d [m]."""
         q = dict(self.params)
         if p:
             q.update(p)
-        return rheology_from(q)
+        return rheology_from(q, h_flow, d)
 
-    def band(self, fn, **kw):
-        """theory_band of fn(rheology) over this model's covariance (fn gets a theory.Rheology)."""
+    def rheology_at(self, h_flow, d, p: dict | None = None) -> theory.Rheology:
+        """theory.Rheology for a case of flowing thickness ``h_flow`` [m] and grain size ``d`` [m].
+
+        Proportional law: slip_length_d = slip_ratio h_flow / d; the other laws ignore h_flow.
+        """
+        return self.rheology(p, h_flow, d)
+
+    def slip_length_at(self, h_flow, d) -> float:
+        """Slip length ell / d of this model for a case of flowing thickness h_flow [m] (0 without slip)."""
+        return float(self.rheology_at(h_flow, d).slip_length_d)
+
+    def band(self, fn, mass_h=None, d=None, **kw):
+        """theory_band of fn(rheology) over this model's covariance (fn gets a theory.Rheology).
+
+        For a proportional model pass ``mass_h`` (= h nu_settled, mass per unit width / rho_p [m]) and
+        ``d`` [m]: each parameter set gets the slip length of h_flow = mass_h / nu (the sampled nu),
+        as the theory's thickness follows nu (module docstring of the models).  Other models ignore them.
+        """
         from analysis.science.bands import theory_band
 
+        if self.needs_thickness:
+            if mass_h is None or d is None:
+                raise ValueError(f"model {self.name}: slip length proportional to h_flow, band needs mass_h and d")
+            kw.setdefault("bounds", {"slip_ratio": (0.0, math.inf)})
+            return theory_band(lambda p: fn(rheology_from(p, float(mass_h) / p["nu"], d)), self.params, self.cov,
+                               **kw)
         return theory_band(lambda p: fn(rheology_from(p)), self.params, self.cov, **kw)
 
     def label(self) -> str:
@@ -108,6 +182,10 @@ class Model:
              f"ν = {self.params['nu']:.3g} ± {e['nu']:.2g}")
         if "slip_length_d" in self.params:
             s += f", ℓ = {self.params['slip_length_d']:.3g} ± {e['slip_length_d']:.2g} d"
+        if "slip_ratio" in self.params:
+            sh, she = self.slip_share
+            s += (f", ℓ/h_flow = λ = {self.params['slip_ratio']:.3g} ± {e['slip_ratio']:.2g} "
+                  f"(slip share {sh:.3g} ± {she:.2g})")
         return s
 
     def to_json(self) -> dict:
@@ -118,8 +196,14 @@ class Model:
         corr = np.where(np.outer(sd, sd) > 0, corr, np.nan)
         out = {"parameters": list(self.params), **self.params, **{f"{k}_err": v for k, v in e.items()},
                "cov": self.cov.tolist(), "corr": [[None if not math.isfinite(c) else float(c) for c in row]
-                                                  for row in corr]}
-        out.setdefault("slip_length_d", 0.0)
+                                                  for row in corr], "slip_law": self.slip_law}
+        if self.slip_law == "proportional":
+            sh, she = self.slip_share
+            out.update(slip_share=sh, slip_share_err=she,
+                       slip_length_definition="slip_length_d = slip_ratio h_flow / d per case "
+                                              "(Model.rheology_at, load_rheology(path, model, h_flow))")
+        else:
+            out.setdefault("slip_length_d", 0.0)
         return out
 
     @classmethod
@@ -164,3 +248,11 @@ def load_model(path, name=PAPER) -> Model:
     if name not in models:
         raise KeyError(f"{path}: no model '{name}' (has {sorted(models)})")
     return models[name]
+
+
+def figure_slip_model(path) -> str:
+    """Name of the slip model the figures use (``figure_slip_model`` of rheology.json; "slip" in older files)."""
+    with open(path) as fh:
+        r = json.load(fh)
+    name = r.get("figure_slip_model") or SLIP
+    return name if name in r.get("models", {}) else SLIP

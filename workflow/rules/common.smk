@@ -129,7 +129,8 @@ def science_targets(sel: dict) -> list[str]:
     if sel["acceleration"]:
         out += ["results/figures/fig3_com_velocity.png", "results/tables/fig3_errors.csv",
                 "results/tables/fig3_errors.md", "results/tables/fig3_ensemble.csv",
-                "results/tables/fig3_ensemble.md"]
+                "results/tables/fig3_ensemble.md", "results/tables/fig3_startup.csv",
+                "results/tables/fig3_startup.md"]
     if sel["deceleration"]:
         out += ["results/figures/fig4_flat_profiles.png", "results/tables/fig4_ensemble.csv",
                 "results/tables/fig4_ensemble.md"]

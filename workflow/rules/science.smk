@@ -46,6 +46,9 @@ rule fig3:
         md="results/tables/fig3_errors.md",
         ensemble_csv="results/tables/fig3_ensemble.csv",
         ensemble_md="results/tables/fig3_ensemble.md",
+        # written by make_figure3 next to fig3_errors.csv (start-up friction, compare.startup_table)
+        startup_csv="results/tables/fig3_startup.csv",
+        startup_md="results/tables/fig3_startup.md",
     conda:
         "../envs/longrunout.yaml"
     log:
