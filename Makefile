@@ -44,9 +44,15 @@ BENCH_CONFIG ?= config/suite.yaml
 bench: venv
 	cd bench && ../$(BIN)/snakemake -s Snakefile --directory . -j1 --configfile $(BENCH_CONFIG)
 
-# Copy the figures of the last run into docs/ (shown in the README).
+# Copy the figures, tables and calibration of the last run into docs/ (shown and cited in
+# the README): RESULTS=<folder> picks another run's results folder.
+RESULTS ?= results
 docs-figures:
-	mkdir -p docs/figures && cp results/figures/*.png docs/figures/
+	mkdir -p docs/figures docs/default_run/tables
+	rm -f docs/figures/*.png docs/default_run/tables/*
+	cp $(RESULTS)/figures/*.png docs/figures/
+	cp $(RESULTS)/tables/*.csv $(RESULTS)/tables/*.md docs/default_run/tables/
+	cp $(RESULTS)/calibration/rheology.json docs/default_run/
 
 clean:
 	rm -rf results logs benchmarks .snakemake

@@ -82,7 +82,7 @@ def grain_figure(dump_path, dt_s: float, times_s: dict[str, float], title: str =
 
 
 def make_grain_picture(dump_path, com_path, figure_path) -> None:
-    """The case's layer at the slope->flat switch and at rest on the flat plane (Figure: grains).
+    """The case's layer at the slope->flat switch and at the flat-plane stop (Figure: grains).
 
     Times come from the case's ``com.h5``: the switch time (attribute ``switch_time`` if
     recorded, else the last slope sample) and the last sample of the series.
@@ -94,7 +94,9 @@ def make_grain_picture(dump_path, com_path, figure_path) -> None:
     t = np.asarray(com["time"])
     t_switch = float(attrs["switch_time"]) if "switch_time" in attrs else float(t[stage == 1][-1])
     fig = grain_figure(dump_path, float(attrs["dt"]),
-                       {"on the slope, at the switch to the flat plane": t_switch, "at rest on the flat plane": float(t[-1])},
+                       {"on the slope, at the switch to the flat plane": t_switch,
+                        f"on the flat plane, the dump frame nearest the stop (|v_COM| < v_stop at {float(t[-1]):.2f} s)":
+                        float(t[-1])},
                        title=f"h = {float(attrs['h_d']):g} d, θ = {float(attrs['theta']):g}°, "
                              f"width {float(attrs['width_d']):g} d, seed {attrs.get('seed', '?')}")
     save_figure(fig, figure_path)
