@@ -163,6 +163,6 @@ def test_tracked_results_are_not_ignored_and_raw_runs_are():
     assert tracked
     ignored = subprocess.run(["git", "check-ignore", *tracked], cwd=ROOT, capture_output=True, text=True).stdout
     assert ignored.strip() == "", f"ignored by .gitignore: {ignored}"
-    raw = subprocess.run(["git", "check-ignore", "bench/work/x.json", "bench/.snakemake/x"], cwd=ROOT,
+    raw = subprocess.run(["git", "check-ignore", "bench/raw/x.json", "bench/.snakemake/x"], cwd=ROOT,
                          capture_output=True, text=True).stdout.split()
-    assert raw == ["bench/work/x.json", "bench/.snakemake/x"]
+    assert raw == ["bench/raw/x.json", "bench/.snakemake/x"]

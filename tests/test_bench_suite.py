@@ -67,7 +67,7 @@ def test_pareto_runs_are_paired_from_one_packing(tiny_suite):
     for r in runs:
         assert num(r["cpu_s"]) > 0 and num(r["steps"]) > 0
     # the records show every flow of a seed started from the reference's packing
-    for rec in (tiny_suite / "work" / "runs" / "pareto" / "ref").glob("*.json"):
+    for rec in (tiny_suite / "raw" / "runs" / "pareto" / "ref").glob("*.json"):
         data = json.loads(rec.read_text())
         assert {f["packing"] for f in data["flows"]} == {data["settle"]["packing"]}
         assert data["settle"]["fidelity"] == "ref"

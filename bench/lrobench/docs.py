@@ -408,7 +408,7 @@ def performance_doc(doc, studies: dict, skipped=(), log=None, **files) -> None:
     text += _default_run(files)
     text += _theory_speed(files)
     text += _suite_cost(files)
-    text += ["## Commands", "", "From the repository root; raw runs go to `bench/work/` (not tracked), "
+    text += ["## Commands", "", "From the repository root; raw runs go to `bench/raw/` (not tracked), "
              "summaries to `bench/results/` (tracked).", "", "| regenerates | command |", "|---|---|"]
     text += [f"| {what} | `{cmd}` |" for what, cmd in COMMANDS]
     write_text(doc, "\n".join(text) + "\n")

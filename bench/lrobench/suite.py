@@ -41,11 +41,11 @@ class FlowGroup:
 
     @property
     def record(self) -> str:
-        return f"work/runs/{self.study}/{self.fidelity}/{self.packing}.json"
+        return f"raw/runs/{self.study}/{self.fidelity}/{self.packing}.json"
 
     @property
     def raw_dir(self) -> str:
-        return f"work/runs/{self.study}/{self.fidelity}/{self.packing}"
+        return f"raw/runs/{self.study}/{self.fidelity}/{self.packing}"
 
 
 class Suite:

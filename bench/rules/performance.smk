@@ -16,7 +16,7 @@ if "pareto" in STUDIES:
             step="lrobench.performance.pareto:pareto_tables",
             kwargs={k: STUDIES["pareto"][k] for k in ("reference", "fidelities", "default", "tolerance")},
         log:
-            "work/logs/pareto.log",
+            "raw/logs/pareto.log",
         localrule: True
         conda:
             CONDA_ENV
@@ -35,7 +35,7 @@ if "scaling" in STUDIES:
         params:
             step="lrobench.performance.cost_fit:scaling_csv",
         log:
-            "work/logs/scaling.log",
+            "raw/logs/scaling.log",
         localrule: True
         conda:
             CONDA_ENV
@@ -51,7 +51,7 @@ if "scaling" in STUDIES:
         params:
             step="lrobench.performance.cost_fit:cost_model_json",
         log:
-            "work/logs/cost_model.log",
+            "raw/logs/cost_model.log",
         localrule: True
         conda:
             CONDA_ENV
@@ -63,12 +63,12 @@ if "stability" in STUDIES:
 
     rule stability_run:
         output:
-            record="work/stability/{fidelity}/{packing}.json",
+            record="raw/stability/{fidelity}/{packing}.json",
         params:
             step="lrobench.performance.stability:stability_run",
             kwargs=lambda wc: {"case": stability_case(wc)},
         log:
-            "work/logs/stability/{fidelity}/{packing}.log",
+            "raw/logs/stability/{fidelity}/{packing}.log",
         conda:
             CONDA_ENV
         script:
@@ -76,7 +76,7 @@ if "stability" in STUDIES:
 
     rule stability_tables:
         input:
-            records=[f"work/stability/{fid}/{packing}.json" for fid, packing in SUITE.stability_runs],
+            records=[f"raw/stability/{fid}/{packing}.json" for fid, packing in SUITE.stability_runs],
         output:
             csv="results/stability.csv",
             boundary_csv="results/stability_boundary.csv",
@@ -84,7 +84,7 @@ if "stability" in STUDIES:
             step="lrobench.performance.stability:stability_tables",
             kwargs={"overlap_limit_d": STUDIES["stability"]["overlap_limit_d"], "material": MATERIAL},
         log:
-            "work/logs/stability_tables.log",
+            "raw/logs/stability_tables.log",
         localrule: True
         conda:
             CONDA_ENV
@@ -104,7 +104,7 @@ if "stability" in STUDIES:
             kwargs={"earlier": STUDIES["stability"].get("earlier"), "material": MATERIAL,
                     "overlap_limit_d": STUDIES["stability"]["overlap_limit_d"]},
         log:
-            "work/logs/stability_map.log",
+            "raw/logs/stability_map.log",
         localrule: True
         conda:
             CONDA_ENV
@@ -116,7 +116,7 @@ if "ranks" in STUDIES:
 
     rule ranks:
         input:
-            packing=f"work/packings/{SUITE.ranks_case.fidelity}/{SUITE.ranks_case.packing}/settled.restart",
+            packing=f"raw/packings/{SUITE.ranks_case.fidelity}/{SUITE.ranks_case.packing}/settled.restart",
         output:
             csv="results/ranks.csv",
         params:
@@ -124,7 +124,7 @@ if "ranks" in STUDIES:
             kwargs={"case": SUITE.ranks_case},
         threads: 2  # two LAMMPS processes at once
         log:
-            "work/logs/ranks.log",
+            "raw/logs/ranks.log",
         conda:
             CONDA_ENV
         script:
@@ -140,7 +140,7 @@ if "theory_speed" in STUDIES:
             step="lrobench.performance.theory_speed:theory_speed_csv",
             kwargs=STUDIES["theory_speed"],
         log:
-            "work/logs/theory_speed.log",
+            "raw/logs/theory_speed.log",
         conda:
             CONDA_ENV
         script:
@@ -160,7 +160,7 @@ if "default_run" in STUDIES:
             kwargs={"configfile": STUDIES["default_run"]["configfile"], "cores": STUDIES["default_run"]["cores"]},
         threads: STUDIES["default_run"]["cores"]
         log:
-            "work/logs/default_run.log",
+            "raw/logs/default_run.log",
         conda:
             CONDA_ENV
         script:

@@ -11,13 +11,13 @@ wildcard_constraints:
 
 rule settle:
     output:
-        restart="work/packings/{fidelity}/{packing}/settled.restart",
-        record="work/packings/{fidelity}/{packing}/settle.json",
+        restart="raw/packings/{fidelity}/{packing}/settled.restart",
+        record="raw/packings/{fidelity}/{packing}/settle.json",
     params:
         step="lrobench.runs:settle",
         kwargs=lambda wc: {"case": packing_case(wc)},
     log:
-        "work/logs/packings/{fidelity}/{packing}/settle.log",
+        "raw/logs/packings/{fidelity}/{packing}/settle.log",
     conda:
         CONDA_ENV
     script:
@@ -26,14 +26,14 @@ rule settle:
 
 rule run_group:
     input:
-        packing="work/packings/{fidelity}/{packing}/settled.restart",
+        packing="raw/packings/{fidelity}/{packing}/settled.restart",
     output:
-        record="work/runs/{study}/{fidelity}/{packing}.json",
+        record="raw/runs/{study}/{fidelity}/{packing}.json",
     params:
         step="lrobench.runs:run_group",
         kwargs=lambda wc: {"group": flow_group(wc)},
     log:
-        "work/logs/runs/{study}/{fidelity}/{packing}.log",
+        "raw/logs/runs/{study}/{fidelity}/{packing}.log",
     conda:
         CONDA_ENV
     script:

@@ -15,7 +15,7 @@ if "restitution" in STUDIES:
             step="lrobench.verification.restitution:restitution_csv",
             kwargs={"material": MATERIAL, **STUDIES["restitution"]},
         log:
-            "work/logs/restitution.log",
+            "raw/logs/restitution.log",
         conda:
             CONDA_ENV
         script:
@@ -31,7 +31,7 @@ if "pair_style" in STUDIES:
             step="lrobench.verification.pair_style:collisions_csv",
             kwargs={"material": MATERIAL, "collisions": STUDIES["pair_style"]["collisions"]},
         log:
-            "work/logs/pair_style_collisions.log",
+            "raw/logs/pair_style_collisions.log",
         conda:
             CONDA_ENV
         script:
@@ -46,7 +46,7 @@ if "pair_style" in STUDIES:
             step="lrobench.verification.pair_style:layer_csv",
             kwargs={"material": MATERIAL},
         log:
-            "work/logs/pair_style_layer.log",
+            "raw/logs/pair_style_layer.log",
         conda:
             CONDA_ENV
         script:
@@ -61,7 +61,7 @@ if "theory_accuracy" in STUDIES:
         params:
             step="lrobench.verification.theory_accuracy:theory_accuracy_doc",
         log:
-            "work/logs/theory_accuracy.log",
+            "raw/logs/theory_accuracy.log",
         localrule: True
         conda:
             CONDA_ENV

@@ -41,7 +41,7 @@ def default_run_json(configfile, cost_model, stability_map, json, cores: int, lo
     ``cost_model`` and ``stability_map`` are inputs only so that the suite makes them
     first: the project reads the tracked copies in bench/results/ at import.
     """
-    work = Path(json).parent.parent / "work" / Path(json).stem
+    work = Path(json).parent.parent / "raw" / Path(json).stem
     if work.exists():
         shutil.rmtree(work)
     work.mkdir(parents=True)

@@ -16,7 +16,7 @@ from lrobench.tables import machine, now_utc, write_csv
 def ranks_csv(case, packing, csv, log) -> None:
     """Snakemake step: CPU and wall time of the three modes, and cases per wall-second."""
     packing_dir = Path(packing).parent
-    work = Path(csv).parent.parent / "work" / "ranks"
+    work = Path(csv).parent.parent / "raw" / "ranks"
     if work.exists():
         shutil.rmtree(work)
     rows = []
