@@ -149,7 +149,7 @@ beta = 0.5, nu = 0.55. "err" = model / solver - 1. "est. solver error" = |L(N=20
 **Parameter range.** The paper's DEM range theta = 17-25° lies *below* the angle of repose for
 mu0 = 0.55 (atan 0.55 = 28.81°): with the sand value there is no acceleration at all (the code raises
 ValueError). The paper's theory uses a friction coefficient calibrated on its DEM runs, which is not given.
-We therefore use mu0 = 0.3 (repose 16.70°) for theta = 17-25° with the thicknesses of Figure 3
+The table therefore uses mu0 = 0.3 (repose 16.70°) for theta = 17-25° with the thicknesses of Figure 3
 (h = 2.4-9.6 m) and H_COM = 20 m, and separately sand values mu0 = 0.55 at theta = 30-40° as in the
 paper's discussion (H_COM = 100 m).
 
