@@ -39,23 +39,22 @@ def import_lammps():
     return lammps
 
 
-def lmp_executable() -> str:
-    """Path of the ``lmp`` launcher next to this interpreter (falls back to PATH)."""
-    local = Path(sys.executable).with_name("lmp")
+def _venv_tool(name: str) -> str:
+    """Path of the wheel's ``name`` launcher next to this interpreter (falls back to PATH)."""
+    local = Path(sys.executable).with_name(name)
     if local.exists():
         return str(local)
-    found = shutil.which("lmp")
+    found = shutil.which(name)
     if found is None:
-        raise FileNotFoundError("lmp not found: install the project (make venv) first")
+        raise FileNotFoundError(f"{name} not found: install the project (make venv) first")
     return found
+
+
+def lmp_executable() -> str:
+    """Path of the ``lmp`` launcher (LAMMPS from the wheel)."""
+    return _venv_tool("lmp")
 
 
 def mpirun_executable() -> str:
-    """Path of MPICH's ``mpirun`` from the wheel next to this interpreter."""
-    local = Path(sys.executable).with_name("mpirun")
-    if local.exists():
-        return str(local)
-    found = shutil.which("mpirun")
-    if found is None:
-        raise FileNotFoundError("mpirun not found: install the project (make venv) first")
-    return found
+    """Path of MPICH's ``mpirun`` from the wheel."""
+    return _venv_tool("mpirun")
