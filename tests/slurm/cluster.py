@@ -26,6 +26,7 @@ import contextlib
 import ctypes
 import dataclasses
 import os
+import re
 import shutil
 import signal
 import socket
@@ -507,12 +508,33 @@ def _link_run_conf(d: Path) -> bool:
     /etc/slurm/slurm.conf, then /run/slurm/conf/slurm.conf (the configless
     cache link).  Returns True if we created the link (and must remove it).
     """
+    if RUN_CONF_LINK.is_symlink() and _is_stale_test_link(RUN_CONF_LINK):
+        # Left by a test cluster that was killed before its clean-up ran: its
+        # controller is gone, and nested `srun`s would try to reach it.
+        RUN_CONF_LINK.unlink()
     if Path("/etc/slurm/slurm.conf").exists() or RUN_CONF_LINK.exists() \
             or RUN_CONF_LINK.is_symlink():
         return False
     RUN_CONF_LINK.parent.mkdir(parents=True, exist_ok=True)
     RUN_CONF_LINK.symlink_to(d)
     return True
+
+
+def _is_stale_test_link(link: Path) -> bool:
+    """True if ``link`` points at a config written by this module whose
+    slurmctld no longer listens (or at nothing at all)."""
+    conf = link / "slurm.conf"
+    if not conf.exists():
+        return True
+    text = conf.read_text(errors="replace")
+    if not text.startswith(SLURM_CONF_TEMPLATE.splitlines()[0]):
+        return False  # someone else's configuration: leave it alone
+    port = re.search(r"^SlurmctldPort=(\d+)", text, re.M)
+    if port is None:
+        return True
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.settimeout(2)
+        return s.connect_ex(("127.0.0.1", int(port.group(1)))) != 0
 
 
 def _unlink_run_conf(d: Path) -> None:
