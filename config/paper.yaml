@@ -32,7 +32,7 @@ scenes:
     slope_stop: steady
     steady_min_T: 3
     steady_tol: 0.02
-    duration_s: 450
+    duration_s: 600
     h_d: [24, 48, 72, 96]
     theta: [17]
     width_d: [96]
@@ -52,17 +52,30 @@ scenes:
     seed: [1, 2, 3]
     outputs: {com_every_s: 0.05, profiles_every_s: 0.25, dumps_every_s: 1.0}
   runout:
-    description: "Figure 5: flat-plane distance against exit kinetic energy (H_COM, theta, h); h/h_thr from ~0.5 to >= 10"
+    description: "Figure 5: flat-plane distance against exit kinetic energy (H_COM, theta); thin layers, h/h_thr ~0.5-2"
     fidelity: production
     stages: slope+flat
     slope_stop: distance
     duration_s: 200
     flat_max_s: 60
-    h_d: [24, 96]
+    h_d: [24]
     theta: [19, 23]
     H_com: [0.5, 20]
     width_d: [96]
     seed: [1, 2, 3, 4, 5]
+    outputs: {com_every_s: 0.05}
+  runout_thick:
+    description: "Figure 5: the same for thick layers (h/h_thr >= 10: the limits of Eqs. 14, 20, 25); 3 seeds"
+    fidelity: production
+    stages: slope+flat
+    slope_stop: distance
+    duration_s: 200
+    flat_max_s: 60
+    h_d: [96]
+    theta: [19, 23]
+    H_com: [0.5, 20]
+    width_d: [96]
+    seed: [1, 2, 3]
     outputs: {com_every_s: 0.05}
   runout_d:
     description: "Figure 5: the same, varying the grain size d"
@@ -93,13 +106,13 @@ scenes:
     seed: [1, 2, 3, 4, 5]
     outputs: {com_every_s: 0.05}
   steady:
-    description: "Calibration of mu(I) and basal slip: 24, 48 and 96 d, 17-21 deg"
+    description: "Calibration of mu(I) and basal slip: 24 and 48 d, 17-21 deg (96 d: config/steady_h96.yaml)"
     fidelity: production
     stages: slope
     slope_stop: steady
     steady_tol: 0.02
     duration_s: 700
-    h_d: [24, 48, 96]
+    h_d: [24, 48]
     theta: [17, 19, 21]
     width_d: [48]
     outputs: {com_every_s: 0.1, profiles_every_s: 0.1, profiles_average: window}
