@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CORES  ?= 2
 
-.PHONY: venv run paper test lint bench clean docs-figures
+.PHONY: venv run paper test lint bench clean docs-figures paper-docs
 
 venv: $(STAMP)
 
@@ -53,6 +53,14 @@ docs-figures:
 	cp $(RESULTS)/figures/*.png docs/figures/
 	cp $(RESULTS)/tables/*.csv $(RESULTS)/tables/*.md docs/default_run/tables/
 	cp $(RESULTS)/calibration/rheology.json docs/default_run/
+
+# The same for the paper-scale run (`make paper`): figures, tables and calibration into docs/paper/.
+paper-docs:
+	mkdir -p docs/paper/figures docs/paper/tables
+	rm -f docs/paper/figures/*.png docs/paper/tables/*
+	cp $(RESULTS)/figures/*.png docs/paper/figures/
+	cp $(RESULTS)/tables/*.csv $(RESULTS)/tables/*.md docs/paper/tables/
+	cp $(RESULTS)/calibration/rheology.json docs/paper/
 
 clean:
 	rm -rf results logs benchmarks .snakemake

@@ -454,6 +454,13 @@ def cases_from_config(config: dict) -> list[Case]:
             )
             if cases[-1].slope_stop == "steady":
                 _check_steady(scene_name, cases[-1])
+        exclude = list(scene.get("exclude", []))
+        names = {c.name for c in cases if c.scene == scene_name}
+        unknown = [n for n in exclude if n not in names]
+        if unknown:
+            raise ConfigError(f"scenes.{scene_name}.exclude: {unknown} are not cases of the scene "
+                              f"(its cases: {sorted(names)})")
+        cases = [c for c in cases if not (c.scene == scene_name and c.name in exclude)]
     return cases
 
 

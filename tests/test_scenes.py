@@ -34,6 +34,20 @@ def test_packing_shared_across_angles():
     assert sorted(p for _, p in packings) == ["h24_w48_s1", "h48_w48_s1"]
 
 
+def test_exclude_drops_named_cases_only():
+    config = copy.deepcopy(BASE)
+    config["scenes"]["sweep"]["exclude"] = ["h48_theta22"]
+    names = [c.name for c in cases_from_config(validate_config(config))]
+    assert names == ["h24_theta20", "h24_theta22", "h48_theta20"]
+
+
+def test_exclude_of_an_unknown_case_names_the_key():
+    config = copy.deepcopy(BASE)
+    config["scenes"]["sweep"]["exclude"] = ["h96_theta22"]
+    with pytest.raises(ConfigError, match=r"scenes\.sweep\.exclude: \['h96_theta22'\] are not cases"):
+        cases_from_config(validate_config(config))
+
+
 @pytest.mark.parametrize(
     "mutate, words",
     [

@@ -139,6 +139,8 @@ def science_targets(sel: dict) -> list[str]:
         out += ["results/figures/fig5_flat_distance.png", "results/tables/fig5_runout.csv",
                 "results/tables/fig5_runout.md", "results/tables/fig5_ensemble.csv",
                 "results/tables/fig5_ensemble.md"]
+    if sel["acceleration"] and sel["runout"]:
+        out += ["results/tables/paper_claims.csv", "results/tables/paper_claims.md"]
     return out
 
 

@@ -112,3 +112,23 @@ rule grain_picture:
     localrule: True
     script:
         "../scripts/grain_picture.py"
+
+
+rule paper_claims:
+    input:
+        fig3="results/tables/fig3_ensemble.csv",
+        fig5="results/tables/fig5_runout.csv",
+        runout_com=case_paths(SCIENCE["runout"], "com.h5"),
+        decel_com=case_paths(SCIENCE_DEC, "com.h5"),
+        decel_profiles=case_paths(SCIENCE_DEC, "profiles.h5"),
+        rheology="results/calibration/rheology.json",
+    output:
+        csv="results/tables/paper_claims.csv",
+        md="results/tables/paper_claims.md",
+    conda:
+        "../envs/longrunout.yaml"
+    log:
+        "logs/science/paper_claims.log",
+    localrule: True
+    script:
+        "../scripts/paper_claims.py"

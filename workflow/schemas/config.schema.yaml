@@ -148,6 +148,13 @@ $defs:
       d: {$ref: "#/$defs/list_of_positive", description: "mean grain diameter [m], swept like theta; default: material.d"}
       g: {$ref: "#/$defs/list_of_positive", description: "gravity [m/s^2], swept like theta; default: material.g"}
       seed: {type: array, minItems: 1, items: {type: integer, minimum: 1}, default: [1]}
+      exclude:
+        description: >
+          names of cases of the sweep not to run (e.g. h96_s2: one seed of one thickness that a
+          budget cannot afford); each must be a case of the scene. Ensembles then hold fewer seeds.
+        type: array
+        items: {type: string}
+        default: []
       outputs: {$ref: "#/$defs/outputs", default: {}}
   list_of_positive:
     type: array
