@@ -1,9 +1,10 @@
 """The benchmark suite end to end on its tiny config (bench/config/tiny.yaml), in a temporary folder.
 
 Every study that can run on one core runs: restitution, pair styles, the Pareto
-comparison from shared packings, the scaling runs and the cost fit, a stability
-cell that blows up and one that does not, the theory timing, and the generated
-performance document.  About 30 s (one LAMMPS process at a time).
+comparison from shared packings, the validation of one fidelity on three scenes,
+the scaling runs and the cost fit, a stability cell that blows up and one that
+does not, the theory timing, and the generated performance document.  About 40 s
+(one LAMMPS process at a time).
 """
 from __future__ import annotations
 
@@ -48,7 +49,8 @@ def test_every_summary_and_the_doc_are_written(tiny_suite):
     for path in suite.targets():
         assert (tiny_suite / path).stat().st_size > 0, path
     doc = (tiny_suite / "docs" / "performance.md").read_text()
-    for section in ("Run time against error", "What a run costs", "Numerical stability", "Commands"):
+    for section in ("Run time against error", "Validation of the default fidelity where it is hardest",
+                    "What a run costs", "Numerical stability", "Commands"):
         assert section in doc
 
 
@@ -71,6 +73,44 @@ def test_pareto_runs_are_paired_from_one_packing(tiny_suite):
         data = json.loads(rec.read_text())
         assert {f["packing"] for f in data["flows"]} == {data["settle"]["packing"]}
         assert data["settle"]["fidelity"] == "ref"
+
+
+def test_validation_outputs_pair_every_scene_and_seed(tiny_suite):
+    from lrobench.performance import validation
+
+    config = yaml.safe_load(TINY.read_text())
+    spec, scenes = config["bench"]["studies"]["validation"], config["scenes"]
+    summary = read_csv(tiny_suite / "results" / "validation.csv")
+    runs = read_csv(tiny_suite / "results" / "validation_runs.csv")
+    assert list(summary[0]) == validation.COLUMNS and list(runs[0]) == validation.RUN_COLUMNS
+    assert [s["scene"] for s in summary] == spec["scenes"]  # one row per scene, in the config's order
+    assert len(runs) == sum(len(scenes[name]["seed"]) for name in spec["scenes"])  # scenes x seeds
+    for s in summary:
+        seeds = scenes[s["scene"]]["seed"]
+        assert int(s["n_seeds"]) == len(seeds) and s["seeds"] == " ".join(map(str, seeds))
+        flat = scenes[s["scene"]]["stages"] == "slope+flat"
+        assert s["measure"] == ("distance" if flat else "v_mean")
+        assert (s["r_flat"] != "") == flat
+        assert s["resolved"] in ("True", "False") and s["resolution_met"] in ("True", "False")
+        assert s["settle_fidelity"] == spec["reference"] and s["fidelity"] == spec["fidelity"]
+    for r in runs:
+        assert num(r["value_ref"]) > 0 and num(r["cpu_s_ref"]) > 0 and num(r["cpu_s"]) > 0
+        assert num(r["r"]) == pytest.approx((num(r["value"]) - num(r["value_ref"])) / num(r["value_ref"]),
+                                            rel=1e-3, abs=1e-4)
+    md = (tiny_suite / "results" / "validation.md").read_text()
+    assert md.startswith(f"`{spec['fidelity']}`") and f"reference `{spec['reference']}`" in md.splitlines()[0]
+    # every flow of a record starts from its packing, settled with the reference; a record
+    # holds every scene on that packing (two scenes share the pareto packings here)
+    records = sorted((tiny_suite / "raw" / "runs" / "validation" / spec["reference"]).glob("*.json"))
+    assert len(records) == len({r["packing"] for r in runs})
+    n_scenes = []
+    for rec in records:
+        data = json.loads(rec.read_text())
+        assert data["settle"]["fidelity"] == spec["reference"]
+        assert {f["packing"] for f in data["flows"]} == {data["settle"]["packing"]}
+        assert len({f["raw"] for f in data["flows"]}) == len(data["flows"])  # no two flows in one folder
+        n_scenes.append(len({f["scene"] for f in data["flows"]}))
+    assert max(n_scenes) == 2 and min(n_scenes) == 1
 
 
 def test_fitted_files_load_in_the_project(tiny_suite):

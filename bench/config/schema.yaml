@@ -66,6 +66,32 @@ properties:
           default: {type: string, description: "the fidelity the project's default config uses"}
           tolerance: {type: number, exclusiveMinimum: 0, default: 0.02,
                       description: "largest acceptable relative difference of the time-mean v_COM"}
+      validation:
+        description: >
+          one cheap fidelity against the reference on several scenes, each seed of a scene flowing at
+          both from one packing settled once (paired seeds); where the default is least likely to hold
+        type: object
+        additionalProperties: false
+        required: [reference, fidelity, scenes]
+        properties:
+          reference: {type: string, description: "fidelity that defines zero difference (the paper's numerics)"}
+          fidelity: {type: string, description: "the fidelity under test (the project's default)"}
+          scenes:
+            description: "scenes whose lists hold one value each except `seed`; slope or slope+flat"
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: string}
+          settle_with:
+            description: >
+              fidelity that settles the shared packings (default: the reference); same E as the
+              reference, since the static overlaps of a settled layer depend on the stiffness only
+            type: [string, "null"]
+            default: null
+          tolerance: {type: number, exclusiveMinimum: 0, default: 0.02,
+                      description: "aim: |paired relative difference| + 2 SE within it"}
+          resolution: {type: number, exclusiveMinimum: 0, default: 0.01,
+                       description: "aim: standard error of the paired relative difference at most this"}
       scaling:
         description: CPU of settle and flow runs against grains, time step and pair style (the cost-model fit)
         type: object

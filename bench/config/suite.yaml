@@ -70,6 +70,42 @@ scenes:
     theta: [20]
     width_d: [48]
     outputs: {com_every_s: 0.005, overlap_checks: 5}
+  # validation: the default fidelity against the paper's numerics where it is least likely to hold
+  validation_repose:
+    description: "near repose: 24 d on a 17 deg slope for 6 s (wide: self-averaging is cheaper than seeds)"
+    fidelity: paper
+    stages: slope
+    slope_stop: duration
+    duration_s: 6.0
+    h_d: [24]
+    theta: [17]
+    width_d: [96]
+    seed: [1, 2, 3]
+    outputs: {com_every_s: 0.05, overlap_checks: 4}
+  validation_thick:
+    description: "the largest thickness: 96 d on a 17 deg slope for 2 s"
+    fidelity: paper
+    stages: slope
+    slope_stop: duration
+    duration_s: 2.0
+    h_d: [96]
+    theta: [17]
+    width_d: [48]
+    seed: [1, 2, 3]
+    outputs: {com_every_s: 0.05}
+  validation_flat:
+    description: "a stop: 24 d down a 23 deg slope until the COM dropped 0.5 m, then on the flat plane until at rest"
+    fidelity: paper
+    stages: slope+flat
+    slope_stop: distance
+    duration_s: 5.0      # upper bound of the slope stage
+    flat_max_s: 5.0      # upper bound of the flat stage; at rest = |v_COM| < v_stop (schema default 0.005 m/s)
+    h_d: [24]
+    theta: [23]
+    H_com: [0.5]
+    width_d: [48]        # with h_d and the seeds, the pareto packings: settled once for both studies
+    seed: [1, 2, 3, 4]
+    outputs: {com_every_s: 0.02}
   ranks:
     description: "a wider layer for the MPI test"
     fidelity: dt40_hh
@@ -109,6 +145,16 @@ bench:
       fidelities: [dt10_hh, dt20_hh, dt40_hh, dt60_hh, dt40]
       default: dt40_hh
       tolerance: 0.02
+    # Cost (analysis.dem.cost): ~40 CPU-min of flow; settling the 96 d packings at dt_factor 1 would
+    # add ~2 CPU-h, so every packing is settled at the fidelity's step (same E: the same static
+    # overlaps) and shared by both numerics: the pairing needs one packing, not the finest one.
+    validation:
+      reference: paper
+      fidelity: dt40_hh
+      settle_with: dt40_hh
+      scenes: [validation_repose, validation_thick, validation_flat]
+      tolerance: 0.02     # aim: |paired difference| + 2 SE within 2 %
+      resolution: 0.01    # aim: standard error of the paired difference <= 1 %
     scaling:
       scene: scaling
       fidelities: [dt40_hh, dt40, soft_dt20]

@@ -59,6 +59,41 @@ scenes:
     theta: [24]
     width_d: [8]
     outputs: {com_every_s: 0.005, overlap_checks: 2}
+  # validation: two scenes sharing the pareto packings (h6_w8_s1, s2: one group record per
+  # packing holds both scenes) and one on a packing of its own
+  val_slope:
+    fidelity: ref
+    stages: slope
+    slope_stop: duration
+    duration_s: 0.3
+    h_d: [6]
+    theta: [24]
+    width_d: [8]
+    seed: [1, 2]
+    outputs: {com_every_s: 0.05, overlap_checks: 1}
+  val_flat:
+    fidelity: ref
+    stages: slope+flat
+    slope_stop: distance
+    duration_s: 3.0
+    flat_max_s: 3.0
+    v_stop: 0.02
+    h_d: [6]
+    theta: [26]
+    H_com: [0.02]
+    width_d: [8]
+    seed: [1, 2]
+    outputs: {com_every_s: 0.02, overlap_checks: 1}
+  val_wide:
+    fidelity: ref
+    stages: slope
+    slope_stop: duration
+    duration_s: 0.2
+    h_d: [6]
+    theta: [24]
+    width_d: [10]
+    seed: [1, 2]
+    outputs: {com_every_s: 0.05, overlap_checks: 1}
 
 bench:
   docs_dir: docs
@@ -69,6 +104,12 @@ bench:
       scene: pair_layer
       fidelities: [ref, ref_hh]
     pareto: {scene: pareto, reference: ref, fidelities: [dt10], default: dt10, tolerance: 0.05}
+    validation:
+      reference: ref
+      fidelity: dt20_hh
+      scenes: [val_slope, val_flat, val_wide]
+      tolerance: 0.02
+      resolution: 0.01
     scaling: {scene: scaling, fidelities: [dt20_hh]}
     stability:
       scene: stability

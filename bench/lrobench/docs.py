@@ -24,6 +24,11 @@ def _file(files: dict, study: str, name: str) -> Path | None:
     return None
 
 
+def _present(files: dict, study: str, *names: str) -> bool:
+    """True when every file ``names`` of ``study`` was given and exists (older runs lack newer studies)."""
+    return all((p := _file(files, study, name)) is not None and p.exists() for name in names)
+
+
 def _dates(rows) -> str:
     ds = sorted(str(r["date"])[:10] for r in rows if r.get("date"))
     return ds[0] if ds[0] == ds[-1] else f"{ds[0]} to {ds[-1]}"
@@ -46,11 +51,10 @@ def _ov(text) -> str:
 # ----- sections ------------------------------------------------------------------------
 def _machine(files: dict) -> list[str]:
     rows = []
-    for study, name in (("pareto", "pareto_runs.csv"), ("scaling", "scaling.csv"), ("stability", "stability.csv"),
-                        ("restitution", "restitution.csv")):
-        p = _file(files, study, name)
-        if p:
-            rows += read_csv(p)
+    for study, name in (("pareto", "pareto_runs.csv"), ("validation", "validation_runs.csv"),
+                        ("scaling", "scaling.csv"), ("stability", "stability.csv"), ("restitution", "restitution.csv")):
+        if _present(files, study, name):
+            rows += read_csv(_file(files, study, name))
     machines = sorted({r["machine"] for r in rows if r.get("machine")})
     lammps = sorted({r["lammps"] for r in rows if r.get("lammps")})
     return [
@@ -139,6 +143,71 @@ def _pareto(files: dict, spec: dict) -> list[str]:
         out.append(f"* `{s['fidelity']}` (dt_factor {num(s['dt_factor']):g}, `{s['pair_style']}`): "
                    f"{num(s['cpu_ratio']):.1f}× less CPU, paired difference "
                    f"{_pct(num(s['rel_dv_mean']), num(s['rel_dv_mean_se']))}.")
+    return out + [""]
+
+
+# The primary measures of the validation study (lrobench.performance.validation.MEASURES, in words).
+_MEASURE = {"v_mean": "time-mean v_COM over the run", "distance": "COM distance travelled until at rest"}
+
+
+def _verdicts(s: dict) -> str:
+    """What a validation row says of its paired difference, in words (never "0" for a small one)."""
+    m, se, tol, res = num(s["r"]), num(s["r_se"]), num(s["tolerance"]), num(s["resolution"])
+    if not math.isfinite(se):
+        return f"paired r = {100 * m:+.2f} % from one seed: not assessed (no standard error)"
+    resolved = (f"resolved (|r| > 2 SE = {200 * se:.2f} %)" if _b(s["resolved"]) else
+                f"not resolved: smaller than about 2 SE = {200 * se:.2f} %, the smallest difference these seeds "
+                "resolve")
+    within = (f"the {100 * tol:g} % aim is met (|r| + 2 SE = {100 * (abs(m) + 2 * se):.2f} %)"
+              if _b(s["within_tolerance"]) else
+              f"the {100 * tol:g} % aim is **not met** (|r| + 2 SE = {100 * (abs(m) + 2 * se):.2f} %)")
+    resolution = (f"the {100 * res:g} % resolution aim is met (SE = {100 * se:.2f} %)" if _b(s["resolution_met"])
+                  else f"the {100 * res:g} % resolution aim is **not met** (SE = {100 * se:.2f} %: more seeds or "
+                  "longer runs)")
+    return f"paired r = {_pct(m, se)}: {resolved}; {within}; {resolution}"
+
+
+def _validation(files: dict) -> list[str]:
+    summ = read_csv(_file(files, "validation", "validation.csv"))
+    md = _file(files, "validation", "validation.md").read_text()
+    s0 = summ[0]
+    out = [
+        "## Validation of the default fidelity where it is hardest (`bench/results/validation.csv`, "
+        "`validation_runs.csv`, `validation.md`)", "",
+        ("Section 1 compares fidelities on one scene. " if "pareto" in files else "") +
+        f"Here one fidelity, `{s0['fidelity']}` (E = "
+        f"{num(s0['E']):.3g} Pa, dt_factor {num(s0['dt_factor']):g}, `{s0['pair_style']}`), is compared with the "
+        f"reference `{s0['reference']}` (dt_factor {num(s0['dt_factor_ref']):g}, `{s0['pair_style_ref']}`) on "
+        f"{len(summ)} scenes chosen where it is least likely to hold. Each seed of a scene flows at both "
+        f"fidelities from one packing settled with `{s0['settle_fidelity']}`, so r = (fidelity - reference) / "
+        "reference of the scene's measure is paired seed by seed (mean over seeds ± standard error). Measure: "
+        "on a slope, the time-mean v_COM over the run" + (" (as in section 1)" if "pareto" in files else "") +
+        "; with a flat plane, the COM distance travelled until at rest. Aims: |r| + 2 SE within "
+        f"{100 * num(s0['tolerance']):g} %, and SE at most {100 * num(s0['resolution']):g} %.",
+        "",
+        md.strip().split("\n", 2)[2],  # the table of validation.md, without its caption
+        "",
+    ]
+    for s in summ:
+        ref, ref_se = num(s["value_ref"]), num(s["value_ref_se"])
+        unit = "m/s" if s["measure"].startswith("v_") else ("m" if s["measure"] == "distance" else "s")
+        stop = ("slope then flat plane" if s["stages"] == "slope+flat" else
+                f"slope, T = {num(s['t_end']):.3g} s")
+        line = (f"* `{s['scene']}` (h = {num(s['h_d']):g} d, W = {num(s['width_d']):g} d, {num(s['theta']):g}°, "
+                f"{stop}, seeds {s['seeds']}): reference {_MEASURE[s['measure']]} {ref:.4g} ± {ref_se:.2g} {unit}; "
+                f"{_verdicts(s)}. As many independent seeds per fidelity would give SE = "
+                f"{100 * num(s['unpaired_r_se']):.2f} %.")
+        m2, se2 = num(s["r2"]), num(s["r2_se"])
+        if s["measure2"] == "v_end":
+            line += (f" v_COM at the end of the run: paired Δ = {num(s['diff2']):+.4f} ± "
+                     f"{num(s['diff2_se']):.4f} m/s.")
+        else:
+            line += (f" Time to rest: paired r = {_pct(m2, se2)}; distance run on the "
+                     f"flat plane alone: paired r = {_pct(num(s['r_flat']), num(s['r_flat_se']))}.")
+        line += (f" Flow CPU {num(s['cpu_s_ref']):.3g} s against {num(s['cpu_s']):.3g} s "
+                 f"({num(s['cpu_ratio']):.1f}× less); largest overlap "
+                 f"{max(num(s['max_overlap_d_ref']), num(s['max_overlap_d'])):.4f} d.")
+        out.append(line)
     return out + [""]
 
 
@@ -360,12 +429,21 @@ def _suite_cost(files: dict) -> list[str]:
             rs = {r["packing"]: r for r in read_csv(p)}.values()  # one row per snapshot: count each run once
             add("pair_style (layer)", 2 * len(rs), sum(num(r["cpu_s_granular"]) + num(r["cpu_s_hertz_history"])
                                                           for r in rs), name)
+    shared = _present(files, "validation", "validation_runs.csv")
+    if shared:
+        rs = read_csv(_file(files, "validation", "validation_runs.csv"))
+        settles = {r["packing"]: num(r["settle_cpu_s"]) for r in rs}  # one settle per packing
+        add("validation", 2 * len(rs) + len(settles),
+            sum(num(r["cpu_s_ref"]) + num(r["cpu_s"]) for r in rs) + sum(settles.values()), "validation_runs.csv")
     if not rows:
         return []
+    # a packing settled once for two studies is behind both summaries
+    note = (["The validation row includes the settling of its packings; a packing it shares with another study "
+             "(same fidelity, h, width, seed) is settled once and counted in both rows.", ""] if shared else [])
     return ["## Cost of the suite", "",
             "CPU of the LAMMPS runs behind each summary (user + sys, summed from its `cpu_s` columns; the "
             "pareto row includes the settling of its shared packings at the reference fidelity):", "",
-            "| study | LAMMPS runs | CPU [min] | from |", "|---|---|---|---|", *rows, ""]
+            "| study | LAMMPS runs | CPU [min] | from |", "|---|---|---|---|", *rows, "", *note]
 
 
 COMMANDS = [
@@ -386,6 +464,10 @@ COMMANDS = [
 ]
 
 
+# Listed with the others when the validation summaries exist (older runs have none).
+VALIDATION_COMMAND = ("validation.csv, validation_runs.csv, validation.md", SUITE_CMD + " results/validation.csv")
+
+
 def performance_doc(doc, studies: dict, skipped=(), log=None, **files) -> None:
     """Snakemake step: write performance.md from the summary files of the configured studies."""
     text = [
@@ -398,6 +480,9 @@ def performance_doc(doc, studies: dict, skipped=(), log=None, **files) -> None:
     text += _machine(files)
     if "pareto" in files:
         text += _pareto(files, studies["pareto"])
+    validation = _present(files, "validation", "validation.csv", "validation.md")
+    if validation:
+        text += _validation(files)
     if "scaling" in files:
         text += _scaling(files)
     if "stability" in files:
@@ -410,7 +495,10 @@ def performance_doc(doc, studies: dict, skipped=(), log=None, **files) -> None:
     text += _suite_cost(files)
     text += ["## Commands", "", "From the repository root; raw runs go to `bench/raw/` (not tracked), "
              "summaries to `bench/results/` (tracked).", "", "| regenerates | command |", "|---|---|"]
-    text += [f"| {what} | `{cmd}` |" for what, cmd in COMMANDS]
+    commands = list(COMMANDS)
+    if validation:
+        commands.insert(3, VALIDATION_COMMAND)  # after pareto's
+    text += [f"| {what} | `{cmd}` |" for what, cmd in commands]
     write_text(doc, "\n".join(text) + "\n")
 
 

@@ -112,7 +112,7 @@ def run_group(group, packing, record, log) -> None:
     runs = []
     with open(log, "w") as stream:
         for case in group.flows:
-            out = Path(group.raw_dir) / case.fidelity / case.name
+            out = Path(group.run_dir(case))
             if out.exists():  # left by an interrupted earlier attempt
                 shutil.rmtree(out)
             runs.append(run_flow(case, packing_dir, out, log=stream))

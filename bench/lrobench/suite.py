@@ -22,7 +22,7 @@ from analysis.scenes import Case, cases_from_config, validate_config
 
 SCHEMA = Path(__file__).resolve().parents[1] / "config" / "schema.yaml"
 VERIFICATION = ("restitution", "pair_style", "theory_accuracy")
-PERFORMANCE = ("pareto", "scaling", "stability", "ranks", "theory_speed", "default_run")
+PERFORMANCE = ("pareto", "validation", "scaling", "stability", "ranks", "theory_speed", "default_run")
 
 
 def stability_fidelity_name(E: float, dt_factor: float) -> str:
@@ -46,6 +46,14 @@ class FlowGroup:
     @property
     def raw_dir(self) -> str:
         return f"raw/runs/{self.study}/{self.fidelity}/{self.packing}"
+
+    def run_dir(self, case: Case) -> str:
+        """Raw LAMMPS folder of one flow of the group.  In a group holding several scenes
+        (validation: scenes sharing a packing) the scene is part of it, since case names
+        (``h24_s1``) repeat across scenes."""
+        if len({c.scene for c in self.flows}) > 1:
+            return f"{self.raw_dir}/{case.scene}/{case.fidelity}/{case.name}"
+        return f"{self.raw_dir}/{case.fidelity}/{case.name}"
 
 
 class Suite:
@@ -75,7 +83,7 @@ class Suite:
         self._check_references()
         self.packings: dict[tuple[str, str], Case] = {}
         self.groups: dict[str, dict[tuple[str, str], FlowGroup]] = {}
-        for study in ("pareto", "scaling", "pair_style"):
+        for study in ("pareto", "scaling", "pair_style", "validation"):
             if study in self.studies:
                 self.groups[study] = self._flow_groups(study)
         self.stability_runs: dict[tuple[str, str], Case] = {}
@@ -100,8 +108,8 @@ class Suite:
             if "scene" in spec and spec["scene"] not in scenes:
                 raise ValueError(f"bench.studies.{name}.scene: '{spec['scene']}' is not a scene "
                                  f"(defined: {sorted(scenes)})")
-            named = list(spec.get("fidelities", [])) + [spec[k] for k in ("reference", "default", "fidelity")
-                                                        if k in spec]
+            named = list(spec.get("fidelities", [])) + [spec[k] for k in ("reference", "default", "fidelity",
+                                                                          "settle_with") if spec.get(k)]
             for fid in named:
                 if fid not in fids:
                     raise ValueError(f"bench.studies.{name}: fidelity '{fid}' is not defined under "
@@ -116,11 +124,34 @@ class Suite:
                 if fids[fid]["E"] != ref["E"]:
                     raise ValueError(f"bench.studies.pareto.fidelities: '{fid}' has E = {fids[fid]['E']:g} Pa, "
                                      f"the reference {ref['E']:g} Pa: a shared packing needs one stiffness")
+        if "validation" in self.studies:
+            self._check_validation()
         if "stability" in self.studies:
             scene = scenes[self.studies["stability"]["scene"]]
             if scene["stages"] != "slope+flat":
                 raise ValueError("bench.studies.stability.scene: needs stages 'slope+flat' (the flat "
                                  f"plane is one of the criteria), got '{scene['stages']}'")
+
+    def _check_validation(self) -> None:
+        """The validation study: its scenes exist and pair one case per seed; one stiffness."""
+        spec, scenes, fids = self.studies["validation"], self.project["scenes"], self.project["fidelities"]
+        key = "bench.studies.validation"
+        for name in spec["scenes"]:
+            if name not in scenes:
+                raise ValueError(f"{key}.scenes: '{name}' is not a scene (defined: {sorted(scenes)})")
+            # one case per seed: the summary of a scene is a mean over its seeds only
+            swept = [k for k in ("h_d", "theta", "H_com", "width_d", "d", "g") if len(scenes[name].get(k, [])) > 1]
+            if swept:
+                raise ValueError(f"{key}.scenes: scene '{name}' sweeps {', '.join(swept)}; the study pairs one "
+                                 "case per seed, so every list of a validation scene but `seed` holds one value")
+        if spec["fidelity"] == spec["reference"]:
+            raise ValueError(f"{key}.fidelity: '{spec['fidelity']}' is the reference itself")
+        ref = fids[spec["reference"]]
+        for k in ("fidelity", "settle_with"):
+            fid = spec.get(k)
+            if fid and fids[fid]["E"] != ref["E"]:
+                raise ValueError(f"{key}.{k}: '{fid}' has E = {fids[fid]['E']:g} Pa, the reference "
+                                 f"'{spec['reference']}' {ref['E']:g} Pa: a shared packing needs one stiffness")
 
     def _add_packing(self, case: Case) -> None:
         key = (case.fidelity, case.packing)
@@ -141,16 +172,22 @@ class Suite:
                     groups[key] = FlowGroup(study, fid, case.packing, (old.flows if old else ()) + (case,))
             return groups
         if study == "pareto":
-            settle_with, fids = spec["reference"], [spec["reference"], *spec["fidelities"]]
+            scenes, settle_with, fids = [spec["scene"]], spec["reference"], [spec["reference"], *spec["fidelities"]]
+        elif study == "validation":
+            # every scene's cases at the reference and the fidelity; scenes sharing a packing
+            # (same h, width, seed) share one group, so the group record stays unique
+            scenes, fids = list(spec["scenes"]), [spec["reference"], spec["fidelity"]]
+            settle_with = spec.get("settle_with") or spec["reference"]
         else:  # pair_style: the first fidelity settles, both flow from it
-            settle_with, fids = spec["fidelities"][0], list(spec["fidelities"])
+            scenes, settle_with, fids = [spec["scene"]], spec["fidelities"][0], list(spec["fidelities"])
         flows: dict[str, list[Case]] = {}
-        for case in self.cases(spec["scene"], settle_with):
-            self._add_packing(case)
-            flows.setdefault(case.packing, [])
-        for fid in fids:
-            for case in self.cases(spec["scene"], fid):
-                flows[case.packing].append(case)
+        for scene in scenes:
+            for case in self.cases(scene, settle_with):
+                self._add_packing(case)
+                flows.setdefault(case.packing, [])
+            for fid in fids:
+                for case in self.cases(scene, fid):
+                    flows[case.packing].append(case)
         return {(settle_with, packing): FlowGroup(study, settle_with, packing, tuple(cs))
                 for packing, cs in flows.items()}
 
@@ -175,6 +212,7 @@ class Suite:
             "pair_style": [f"{r}/pair_style_collisions.csv", f"{r}/pair_style_layer.csv"],
             "theory_accuracy": [f"{self.docs_dir}/theory_accuracy.md"],
             "pareto": [f"{r}/pareto_runs.csv", f"{r}/pareto.csv", f"{r}/pareto.md", f"{r}/pareto.png"],
+            "validation": [f"{r}/validation_runs.csv", f"{r}/validation.csv", f"{r}/validation.md"],
             "scaling": [f"{r}/scaling.csv", f"{r}/cost_model.json"],
             "stability": [f"{r}/stability.csv", f"{r}/stability_boundary.csv", f"{r}/stability_map.json",
                           f"{r}/stability.png"],

@@ -24,6 +24,29 @@ if "pareto" in STUDIES:
             STEP
 
 
+if "validation" in STUDIES:
+
+    rule validation:
+        input:
+            records=group_records("validation"),
+        output:
+            runs_csv="results/validation_runs.csv",
+            csv="results/validation.csv",
+            md="results/validation.md",
+        params:
+            step="lrobench.performance.validation:validation_tables",
+            kwargs={**{k: STUDIES["validation"][k] for k in ("reference", "fidelity", "tolerance", "resolution")},
+                    # the measure of a scene depends on its stages (slope: v_COM; slope+flat: distance to rest)
+                    "scenes": {s: SUITE.project["scenes"][s]["stages"] for s in STUDIES["validation"]["scenes"]}},
+        log:
+            "raw/logs/validation.log",
+        localrule: True
+        conda:
+            CONDA_ENV
+        script:
+            STEP
+
+
 if "scaling" in STUDIES:
 
     rule scaling:

@@ -10,15 +10,15 @@ and the study reports the mean of r_s over seeds with its standard error (std / 
 the same for v_COM at t = T, the relative L2 distance of the two curves, and the
 flow CPU time (LAMMPS user + sys) measured in the same suite run.  A difference is
 *resolved* when |mean| > 2 SE; a fidelity is *within tolerance* when
-|mean| + 2 SE <= tolerance.
+|mean| + 2 SE <= tolerance (helpers shared with the validation study:
+:mod:`lrobench.performance.paired`).
 """
 from __future__ import annotations
 
 import json
 import math
 
-import numpy as np
-
+from lrobench.performance.paired import common_span, pct, velocity_difference, verdicts
 from lrobench.tables import machine, mean_se, write_csv, write_text
 
 RUN_COLUMNS = ["fidelity", "E", "dt_factor", "pair_style", "seed", "h_d", "width_d", "theta", "atoms", "steps",
@@ -30,13 +30,6 @@ COLUMNS = ["fidelity", "E", "dt_factor", "pair_style", "n_seeds", "cpu_s", "cpu_
            "is_reference", "is_default", "tolerance", "duration_s", "date", "machine", "lammps"]
 
 
-def _series(run: dict) -> tuple[np.ndarray, np.ndarray]:
-    """COM time [s] and velocity [m/s], starting from rest at t = 0."""
-    t = np.concatenate([[0.0], run["com"]["t"]])
-    v = np.concatenate([[0.0], run["com"]["v_com"]])
-    return t, v
-
-
 def paired_rows(records: list[dict], reference: str) -> list[dict]:
     """One row per (fidelity, seed), each compared with the reference run of its seed."""
     rows = []
@@ -44,19 +37,14 @@ def paired_rows(records: list[dict], reference: str) -> list[dict]:
         runs = {r["fidelity"]: r for r in rec["flows"]}
         if reference not in runs:
             raise ValueError(f"packing {rec['settle']['packing']}: no reference run ({reference})")
-        t_end = min(_series(r)[0][-1] for r in runs.values())
-        grid = np.linspace(0.0, t_end, 401)
-        v_ref = np.interp(grid, *_series(runs[reference]))
+        t_end = common_span(runs.values())
         for fid, r in runs.items():
-            v = np.interp(grid, *_series(r))
             rows.append({
                 **{k: r[k] for k in ("fidelity", "E", "dt_factor", "pair_style", "seed", "h_d", "width_d", "theta",
                                      "atoms", "steps", "sim_s", "cpu_s", "loop_s", "wall_s", "max_overlap_d",
                                      "date")},
                 "lammps": r["lammps_version"], "machine": machine(),
-                "v_end": v[-1], "v_mean": v.mean(), "dv_end": v[-1] - v_ref[-1], "dv_mean": (v - v_ref).mean(),
-                "rel_dv_mean": (v - v_ref).mean() / v_ref.mean(),
-                "rel_l2": float(np.linalg.norm(v - v_ref) / np.linalg.norm(v_ref)),
+                **velocity_difference(r, runs[reference], t_end),
                 "cpu_ratio": runs[reference]["cpu_s"] / r["cpu_s"], "t_end": t_end,
             })
     return rows
@@ -79,9 +67,7 @@ def summary_rows(rows: list[dict], reference: str, default: str, tolerance: floa
         if fid == reference:
             s.update(resolved=False, within_tolerance=True)
         else:
-            m, se = s["rel_dv_mean"], s["rel_dv_mean_se"]
-            s["resolved"] = bool(abs(m) > 2 * se) if math.isfinite(se) else None
-            s["within_tolerance"] = bool(abs(m) + 2 * se <= tolerance) if math.isfinite(se) else None
+            s.update(verdicts(s["rel_dv_mean"], s["rel_dv_mean_se"], tolerance))
         out.append(s)
     # Pareto front over (CPU, |paired time-mean difference|): not beaten on both at once.
     err = {s["fidelity"]: abs(s["rel_dv_mean"]) if not s["is_reference"] else 0.0 for s in out}
@@ -90,10 +76,6 @@ def summary_rows(rows: list[dict], reference: str, default: str, tolerance: floa
         s["on_front"] = not any(o["cpu_s"] <= s["cpu_s"] and err[o["fidelity"]] <= err[f]
                                 and (o["cpu_s"] < s["cpu_s"] or err[o["fidelity"]] < err[f]) for o in out)
     return sorted(out, key=lambda s: -s["cpu_s"])
-
-
-def _pct(m, se) -> str:
-    return f"{100 * m:+.2f} ± {100 * se:.2f} %" if math.isfinite(se) else f"{100 * m:+.2f} %"
 
 
 def markdown(summary: list[dict]) -> str:
@@ -114,7 +96,7 @@ def markdown(summary: list[dict]) -> str:
         lines.append(
             f"| {s['fidelity']}{mark} | {s['E']:.3g} | {s['dt_factor']:g} | {s['pair_style']} | "
             f"{s['cpu_s']:.1f} ± {s['cpu_s_se']:.1f} | {s['cpu_ratio']:.1f}× | {s['v_end']:.3f} ± {s['v_end_se']:.3f} | "
-            f"{_pct(s['rel_dv_mean'], s['rel_dv_mean_se'])} | {s['dv_end']:+.4f} ± {s['dv_end_se']:.4f} | "
+            f"{pct(s['rel_dv_mean'], s['rel_dv_mean_se'])} | {s['dv_end']:+.4f} ± {s['dv_end_se']:.4f} | "
             f"{s['rel_l2']:.4f} | {s['max_overlap_d']:.4f} | {s['resolved']} | {s['within_tolerance']} |")
     lines += ["", f"Tolerance on the paired time-mean difference: {100 * summary[0]['tolerance']:g} % "
               "(within tolerance = |mean| + 2 SE below it; resolved = |mean| > 2 SE)."]
