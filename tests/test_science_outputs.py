@@ -116,3 +116,34 @@ def test_figure4_pools_seeds(tmp_path, tree):
     assert r0["t_rel"] == pytest.approx(0.0) and r0["v_depth_mean_dem_sem"] > 0
     assert r0["v_depth_mean_dem_mean"] == pytest.approx(r0["v_depth_mean_eq16"], rel=0.05)
     assert math.isfinite(r0["v_depth_mean_solver"]) and np.isfinite(r0["v_depth_mean_eq16_sd"])
+
+
+def test_paper_claims_from_the_tables(tmp_path, tree):
+    """make_claims end to end: Figure 3 and 5 tables of the fixture tree in, one row per claim out."""
+    from analysis.science.claims import make_claims
+
+    res, out = tree
+    figures.make_figure3(sorted((res / "acceleration").glob("*/com.h5")), out / "rheology.json", tmp_path / "f3.png",
+                         tmp_path / "e.csv", tmp_path / "e.md", tmp_path / "fig3.csv", tmp_path / "fig3.md")
+    runout = sorted((res / "runout").glob("*/com.h5"))
+    figures.make_figure5(runout, out / "rheology.json", tmp_path / "f5.png", tmp_path / "fig5.csv",
+                         tmp_path / "fig5.md")
+    dec_com, dec_prof = [], []
+    for seed in (1, 2):
+        com, prof, attrs = deceleration_case(seed=seed)
+        base = tmp_path / f"d{seed}"
+        h5io.write_com(base / "com.h5", **com, attrs=attrs)
+        h5io.write_profiles(base / "profiles.h5", prof["y"], prof["time"], prof["vx"], prof["solid_fraction"],
+                            prof["count"], attrs)
+        dec_com.append(base / "com.h5")
+        dec_prof.append(base / "profiles.h5")
+    make_claims(tmp_path / "fig3.csv", tmp_path / "fig5.csv", runout, dec_com, dec_prof, out / "rheology.json",
+                tmp_path / "claims.csv", tmp_path / "claims.md")
+    rows = _csv(tmp_path / "claims.csv")
+    claims = [r["claim"] for r in rows]
+    assert claims[:2] == ["v_inf ∝ h^{3/2}", "T ∝ h^{3/2}"] and "v_max ≤ Eq. 25" in claims
+    assert claims[-1] == "creeping layer on the flat plane"
+    # the synthetic flat-plane profiles are Eq. 16 exactly: nothing creeps
+    assert rows[-1]["value"] == "0" and rows[-1]["verdict"] == "not resolved above 0"
+    assert all(r["verdict"] in ("consistent", "differs", "not resolved", "not resolved above 0",
+                                "creeping (resolved > 0)") for r in rows)
