@@ -1,0 +1,45 @@
+"""The cost check of a workflow run (bench/lrobench/performance/cost_check.py) on a made-up results folder."""
+import csv
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "bench"))
+
+from analysis.dem.contact import time_step  # noqa: E402
+from analysis.dem.cost import predict_cpu_seconds  # noqa: E402
+from analysis.scenes import cases_from_config, load_config, validate_config  # noqa: E402
+from lrobench.performance import cost_check  # noqa: E402
+
+TINY = ROOT / "config" / "tiny.yaml"
+
+
+def test_ratio_is_measured_over_predicted_for_the_steps_run(tmp_path):
+    case = cases_from_config(validate_config(load_config(TINY)))[0]
+    num, mat = case.numerics, case.material
+    steps = 12345
+    predicted = predict_cpu_seconds(case.h_d, case.width_d, steps * time_step(num["dt_factor"], num["E"], mat["d"],
+                                                                             mat["rho_p"]),
+                                    num["E"], num["dt_factor"], d=mat["d"], rho_p=mat["rho_p"],
+                                    pair_style=num["pair_style"])
+    run = tmp_path / "results" / case.scene / case.name / "lammps"
+    run.mkdir(parents=True)
+    (run / "run.json").write_text(json.dumps({"steps": steps, "loop_s": 3.0 * predicted, "atoms": 200}))
+    # a run of a case the config does not have is left out
+    other = tmp_path / "results" / "elsewhere" / "h1" / "lammps"
+    other.mkdir(parents=True)
+    (other / "run.json").write_text(json.dumps({"steps": 1, "loop_s": 1.0}))
+    out = tmp_path / "check.csv"
+    assert cost_check.main([str(tmp_path / "results"), str(TINY), "--csv", str(out)]) == 0
+    rows = list(csv.DictReader(open(out)))
+    assert len(rows) == 1 and rows[0]["case"] == case.name
+    assert float(rows[0]["ratio"]) == pytest.approx(3.0, rel=1e-3)
+    assert rows[0]["v_com_max"] in ("", "nan")  # no com.h5 next to it: not known
+
+
+def test_empty_results_is_an_error(tmp_path):
+    with pytest.raises(SystemExit, match="no finished flow run"):
+        cost_check.main([str(tmp_path), str(TINY), "--csv", str(tmp_path / "x.csv")])
