@@ -20,8 +20,9 @@ pytestmark = pytest.mark.workflow
 
 # Science rules fed by each scene's com.h5 (workflow/rules/common.smk, select_cases);
 # a new rheology.json reruns every figure that uses it.
-SCIENCE = {"steady": {"calibrate", "fig3", "fig4", "fig5"}, "acceleration": {"fig3"},
-           "deceleration": {"fig4", "fig5"}}
+# paper_claims reads the Figure 3 and 5 tables, the deceleration profiles and the calibration
+SCIENCE = {"steady": {"calibrate", "fig3", "fig4", "fig5", "paper_claims"}, "acceleration": {"fig3", "paper_claims"},
+           "deceleration": {"fig4", "fig5", "paper_claims"}}
 LAMMPS = ("render_flow", "run_flow", "com_series")
 ANALYSIS = ("com_series",)
 
@@ -132,6 +133,6 @@ def test_a_d_sweep_adds_its_cases_and_only_the_packing_it_needs(tiny_run, tiny_c
     assert sorted(c.name for c in new) == sorted([f"h12_d{d:g}", f"h12_d{0.9 * d:g}"])
     small = next(c for c in new if c.material["d"] != d)
     assert small.packing.endswith(f"_d{0.9 * d:g}")
-    want = {f"{r}:acceleration/{c.name}" for c in new for r in LAMMPS} | {"fig3", "all"}
+    want = {f"{r}:acceleration/{c.name}" for c in new for r in LAMMPS} | {"fig3", "paper_claims", "all"}
     want |= {f"initial_packing:{fidelity}/{small.packing}", f"settle:{fidelity}/{small.packing}"}
     assert got == want, f"planned but not affected {sorted(got - want)}; affected but not planned {sorted(want - got)}"
