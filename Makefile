@@ -28,7 +28,7 @@ status: venv ; @$(BIN)/python -m analysis.dem.status $(if $(CONFIG),--configfile
 # bench/results/paper_run.json.  `make status CONFIG=config/paper.yaml` follows it.
 paper: venv
 	@$(BIN)/python workflow/tools/recover_lock.py
-	cd bench && ../$(BIN)/python -m lrobench.performance.default_run --cores $(CORES)
+	cd bench && ../$(BIN)/python -m lrobench.performance.default_run --cores $(CORES) --keep-going
 
 test: venv
 	$(BIN)/python -m pytest -q

@@ -100,11 +100,14 @@ def main(argv=None) -> int:
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--log", default=str(ROOT / "logs" / "paper_run.log"))
     ap.add_argument("--directory", default=str(ROOT), help="working directory of the run (default: the repository)")
+    ap.add_argument("--keep-going", action="store_true",
+                    help="go on with independent jobs when one fails (the run still fails at the end)")
     args = ap.parse_args(argv)
     Path(args.log).parent.mkdir(parents=True, exist_ok=True)
     print(f"running {args.configfile} with -j{args.cores}; snakemake output in {args.log}; "
           f"follow it with `make status CONFIG={args.configfile}`", flush=True)
-    timed_run(args.configfile, args.directory, args.json, args.cores, args.log)
+    timed_run(args.configfile, args.directory, args.json, args.cores, args.log,
+              extra_args=("--keep-going",) if args.keep_going else ())
     print(f"wrote {args.json}")
     return 0
 
