@@ -147,3 +147,18 @@ def test_paper_claims_from_the_tables(tmp_path, tree):
     assert rows[-1]["value"] == "0" and rows[-1]["verdict"] == "not resolved above 0"
     assert all(r["verdict"] in ("consistent", "differs", "not resolved", "not resolved above 0",
                                 "creeping (resolved > 0)") for r in rows)
+
+
+def test_figure5_ensemble_keeps_grain_sizes_apart():
+    """Cases that differ only in d (a material sweep) are separate ensembles, not pooled seeds."""
+    from make_fixtures import TRUE_RHEOLOGY, runout_case
+
+    cases = []
+    for d in (0.1, 0.2):
+        for seed in (1, 2):
+            com, attrs, _ = runout_case(1.0, seed=seed)
+            attrs = {**attrs, "scene": "runout_d", "d": d, "case": f"h24_d{d:g}_s{seed}"}
+            cases.append((com, attrs))
+    fig, rows = figures.figure5(cases, TRUE_RHEOLOGY, solver=False)
+    ens = figures.fig5_ensemble(rows)
+    assert sorted(e["n_seeds"] for e in ens) == [2, 2]

@@ -434,6 +434,9 @@ def figure5(cases, rh, solver=True):
     for com, attrs in cases:
         row = compare.runout_comparison(com, attrs, r, solver=solver)
         row.update(_runout_bands(row, attrs, paper))
+        # the material sweeps are part of the ensemble key (ensemble.GROUP_KEYS): without them the
+        # seeds of d = 0.05 and d = 0.2 m would be pooled into one group
+        row.update({k: attrs.get(k) for k in ("d", "g") if k not in row})
         rows.append(row)
     ens = fig5_ensemble(rows)
     fig, ax = plt.subplots(figsize=(5.8, 5.2))

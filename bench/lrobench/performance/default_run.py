@@ -90,6 +90,45 @@ def timed_run(configfile, work, json, cores: int, log, extra_args=()) -> None:
     })
 
 
+def invocation_history(directory, since: str) -> list[dict]:
+    """Snakemake invocations in ``directory`` since ``since`` (ISO time), from its own logs.
+
+    Each ``.snakemake/log/<start>.snakemake.log`` gives the start (its name) and the end (the
+    file's last write); dry runs and lock-only calls (logs under 100 bytes) are left out.
+    A set that was stopped and resumed is the sum of its invocations.
+    """
+    import datetime as dt
+    import os
+
+    t0 = dt.datetime.fromisoformat(since).replace(tzinfo=dt.timezone.utc)
+    out = []
+    for log in sorted(Path(directory, ".snakemake", "log").glob("*.snakemake.log")):
+        start = dt.datetime.strptime(log.name.split(".")[0], "%Y-%m-%dT%H%M%S").replace(tzinfo=dt.timezone.utc)
+        if start < t0 or log.stat().st_size < 100:
+            continue
+        end = dt.datetime.fromtimestamp(os.path.getmtime(log), dt.timezone.utc)
+        text = log.read_text(errors="replace")
+        state = ("failed" if "job execution failed" in text else
+                 "complete" if "Elapsed time" in text else "stopped")
+        out.append({"start": start.isoformat(), "end": end.isoformat(timespec="seconds"),
+                    "wall_s": (end - start).total_seconds(), "ended": state, "log": log.name})
+    return out
+
+
+def add_history(json_path, directory, since: str) -> dict:
+    """Amend ``json_path`` (written by :func:`timed_run`) with every invocation of the set since ``since``."""
+    record = jsonlib.loads(Path(json_path).read_text())
+    runs = invocation_history(directory, since)
+    record["invocations"] = runs
+    record["wall_s_all_invocations"] = sum(r["wall_s"] for r in runs)
+    record["overhead_all_invocations"] = record["wall_s_all_invocations"] / (record["lammps_loop_s"] / record["cores"]) - 1
+    record["note"] = ("wall_s covers only the last invocation; lammps_loop_s covers every run of the set; "
+                      "wall_s_all_invocations sums the invocations listed (a set stopped and resumed, "
+                      "runs resuming from their checkpoints)")
+    write_json(json_path, record)
+    return record
+
+
 def main(argv=None) -> int:
     """``make paper``: the paper-scale config in the repository, timed into bench/results/paper_run.json."""
     import argparse
@@ -102,7 +141,13 @@ def main(argv=None) -> int:
     ap.add_argument("--directory", default=str(ROOT), help="working directory of the run (default: the repository)")
     ap.add_argument("--keep-going", action="store_true",
                     help="go on with independent jobs when one fails (the run still fails at the end)")
+    ap.add_argument("--history-since", metavar="ISO_TIME",
+                    help="do not run: add every snakemake invocation of --directory since this UTC time to --json")
     args = ap.parse_args(argv)
+    if args.history_since:
+        rec = add_history(args.json, args.directory, args.history_since)
+        print(f"{len(rec['invocations'])} invocations, {rec['wall_s_all_invocations']:.0f} s of wall time in all")
+        return 0
     Path(args.log).parent.mkdir(parents=True, exist_ok=True)
     print(f"running {args.configfile} with -j{args.cores}; snakemake output in {args.log}; "
           f"follow it with `make status CONFIG={args.configfile}`", flush=True)
