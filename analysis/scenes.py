@@ -204,10 +204,18 @@ _Loader.add_implicit_resolver(
 )
 
 
-def load_config(path) -> dict:
-    """Read a YAML config and validate it (defaults filled in) against the schema."""
-    with open(path) as fh:
-        config = yaml.load(fh, Loader=_Loader)  # noqa: S506 (a SafeLoader)
+def load_config(*paths) -> dict:
+    """Read YAML config(s) and validate them (defaults filled in) against the schema.
+
+    Several paths are merged in order before validation, as Snakemake merges several
+    ``--configfile`` (an overlay such as config/paper_full.yaml need not be valid alone).
+    """
+    from snakemake.utils import update_config
+
+    config: dict = {}
+    for path in paths:
+        with open(path) as fh:
+            update_config(config, yaml.load(fh, Loader=_Loader) or {})  # noqa: S506 (a SafeLoader)
     return validate_config(config)
 
 

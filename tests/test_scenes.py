@@ -328,3 +328,16 @@ def test_packing_settings_of_the_default_are_unchanged():
     expected = {"fidelity": "default", "h_d": 12.0, "width_d": 16.0, "seed": 1,
                 **{k: ("none" if v is None else v) for k, v in case.material.items()}, **case.numerics}
     assert json.loads(case.settings("packing")) == expected
+
+
+def test_overlays_merge_before_validation(tmp_path):
+    """load_config(base, overlay): merged in order as Snakemake merges --configfile; the overlay
+    alone (a scene without theta) would be refused."""
+    overlay = tmp_path / "overlay.yaml"
+    overlay.write_text("scenes:\n  acceleration:\n    h_d: [24, 48, 72, 96]\n")
+    with pytest.raises(ConfigError, match="theta"):
+        load_config(overlay)
+    base = Path(__file__).resolve().parents[1] / "config" / "paper.yaml"
+    merged = load_config(base, overlay)
+    assert merged["scenes"]["acceleration"]["h_d"] == [24, 48, 72, 96]
+    assert merged["scenes"]["acceleration"]["theta"] == load_config(base)["scenes"]["acceleration"]["theta"]

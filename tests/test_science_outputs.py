@@ -96,17 +96,23 @@ def test_figure5_tables(tree):
     assert all(abs(float(r["ratio_dem_solver_L_flat_mean"]) - 1) < 0.01 for r in ens)
 
 
-def test_figure4_pools_seeds(tmp_path, tree):
-    _, out = tree
+def _deceleration_files(folder, scales) -> tuple[list, list]:
+    """com.h5 and profiles.h5 of synthetic deceleration seeds 1, 2, ... (speed scaled by ``scales``)."""
     coms, profs = [], []
-    for seed, scale in ((1, 1.0), (2, 1.04)):
+    for seed, scale in enumerate(scales, start=1):
         com, prof, attrs = deceleration_case(scale=scale, seed=seed)
-        base = tmp_path / f"s{seed}"
+        base = folder / f"s{seed}"
         h5io.write_com(base / "com.h5", **com, attrs=attrs)
         h5io.write_profiles(base / "profiles.h5", prof["y"], prof["time"], prof["vx"], prof["solid_fraction"],
                             prof["count"], attrs)
         coms.append(base / "com.h5")
         profs.append(base / "profiles.h5")
+    return coms, profs
+
+
+def test_figure4_pools_seeds(tmp_path, tree):
+    _, out = tree
+    coms, profs = _deceleration_files(tmp_path, (1.0, 1.04))
     rows = figures.make_figure4(coms, profs, out / "rheology.json", tmp_path / "f4.png", tmp_path / "f4.csv",
                                 tmp_path / "f4.md")
     assert (tmp_path / "f4.png").stat().st_size > 10_000
@@ -128,15 +134,7 @@ def test_paper_claims_from_the_tables(tmp_path, tree):
     runout = sorted((res / "runout").glob("*/com.h5"))
     figures.make_figure5(runout, out / "rheology.json", tmp_path / "f5.png", tmp_path / "fig5.csv",
                          tmp_path / "fig5.md")
-    dec_com, dec_prof = [], []
-    for seed in (1, 2):
-        com, prof, attrs = deceleration_case(seed=seed)
-        base = tmp_path / f"d{seed}"
-        h5io.write_com(base / "com.h5", **com, attrs=attrs)
-        h5io.write_profiles(base / "profiles.h5", prof["y"], prof["time"], prof["vx"], prof["solid_fraction"],
-                            prof["count"], attrs)
-        dec_com.append(base / "com.h5")
-        dec_prof.append(base / "profiles.h5")
+    dec_com, dec_prof = _deceleration_files(tmp_path, (1.0, 1.0))
     make_claims(tmp_path / "fig3.csv", tmp_path / "fig5.csv", runout, dec_com, dec_prof, out / "rheology.json",
                 tmp_path / "claims.csv", tmp_path / "claims.md")
     rows = _csv(tmp_path / "claims.csv")

@@ -585,13 +585,7 @@ def _weighted_slope(x, y, sy):
     if x.size < 3 or np.unique(x).size < 2:
         return float("nan"), float("nan")
     w = 1.0 / sy**2 if np.all(np.isfinite(sy) & (sy > 0)) else np.ones_like(y)
-    X = np.column_stack([np.ones_like(x), x])
-    A = X.T @ (w[:, None] * X)
-    coef = np.linalg.solve(A, X.T @ (w * y))
-    cov = np.linalg.inv(A)
-    r = y - X @ coef
-    chi2 = float(np.sum(w * r * r))
-    dof = x.size - 2
+    coef, cov, chi2, dof = ensemble.weighted_line(x, y, w)
     cov = cov * (max(1.0, chi2 / dof) if np.all(np.isfinite(sy) & (sy > 0)) else chi2 / dof)
     return float(coef[1]), float(math.sqrt(cov[1, 1]))
 

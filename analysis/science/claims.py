@@ -30,7 +30,7 @@ import numpy as np
 
 import theory
 from analysis.science import compare
-from analysis.science.ensemble import mean_sem
+from analysis.science.ensemble import mean_sem, weighted_line
 
 VERDICT_Z = 2.0
 THICK = 3.0  # h/h_thr above which a point counts as "h >> h_thr" (Eq. 20's thick branch)
@@ -66,14 +66,9 @@ def power_law_exponent(x, y, y_sem) -> dict:
         return {"b": nan, "b_se": nan, "chi2_dof": nan, "n": int(x.size)}
     lx, ly = np.log(x), np.log(y)
     if not np.all(np.isfinite(s) & (s > 0)):
-        b = float(np.polyfit(lx, ly, 1)[0])
-        return {"b": b, "b_se": nan, "chi2_dof": nan, "n": int(x.size)}
-    w = (y / s) ** 2
-    A = np.stack([np.ones_like(lx), lx], axis=1)
-    cov = np.linalg.inv(A.T @ (A * w[:, None]))
-    coef = cov @ (A.T @ (w * ly))
-    dof = x.size - 2
-    chi2 = float(np.sum(w * (ly - A @ coef) ** 2))
+        coef = weighted_line(lx, ly, np.ones_like(lx))[0]
+        return {"b": float(coef[1]), "b_se": nan, "chi2_dof": nan, "n": int(x.size)}
+    coef, cov, chi2, dof = weighted_line(lx, ly, (y / s) ** 2)
     chi2_dof = chi2 / dof if dof > 0 else nan
     scale = math.sqrt(max(1.0, chi2_dof)) if dof > 0 else 1.0
     return {"b": float(coef[1]), "b_se": float(math.sqrt(cov[1, 1]) * scale), "chi2_dof": chi2_dof,

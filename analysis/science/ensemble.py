@@ -113,3 +113,17 @@ def block_sem(x, n_blocks=5) -> float:
     blocks = np.array_split(x, n_blocks)
     m = np.array([b.mean() for b in blocks])
     return float(np.std(m, ddof=1) / math.sqrt(n_blocks))
+
+
+def weighted_line(x, y, w) -> tuple[np.ndarray, np.ndarray, float, int]:
+    """Weighted least-squares line y = a + b x with weights ``w`` (1/sigma^2, or ones).
+
+    Returns (coef = [a, b], cov = inverse normal matrix, chi2 = sum w r^2, dof = n - 2); callers
+    decide how to scale ``cov`` by chi2/dof and what too few points means.
+    """
+    x, y, w = (np.asarray(a, float) for a in (x, y, w))
+    X = np.column_stack([np.ones_like(x), x])
+    A = X.T @ (w[:, None] * X)
+    coef = np.linalg.solve(A, X.T @ (w * y))
+    r = y - X @ coef
+    return coef, np.linalg.inv(A), float(np.sum(w * r * r)), int(x.size - 2)

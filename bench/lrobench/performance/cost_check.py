@@ -28,27 +28,12 @@ COLUMNS = ["scene", "case", "h_d", "width_d", "atoms", "atoms_predicted", "steps
            "loop_s", "predicted_s", "ratio", "date", "machine"]
 
 
-def _merged_config(paths) -> dict:
-    """The configs merged as Snakemake merges several --configfile (nested dicts updated in order)."""
-    from analysis.scenes import load_config
-
-    def update(a: dict, b: dict) -> dict:
-        for k, v in b.items():
-            a[k] = update(dict(a.get(k, {})), v) if isinstance(v, dict) and isinstance(a.get(k), dict) else v
-        return a
-
-    merged: dict = {}
-    for p in paths:
-        merged = update(merged, load_config(p))
-    return merged
-
-
 def cost_rows(results, configs) -> list[dict]:
     """One row per finished flow run of ``results`` that is a case of ``configs``."""
     from analysis.post.h5io import read
-    from analysis.scenes import cases_from_config, validate_config
+    from analysis.scenes import cases_from_config, load_config
 
-    cases = {(c.scene, c.name): c for c in cases_from_config(validate_config(_merged_config(configs)))}
+    cases = {(c.scene, c.name): c for c in cases_from_config(load_config(*configs))}
     rows = []
     for run_json in sorted(Path(results).glob("*/*/lammps/run.json")):
         scene, name = run_json.parts[-4], run_json.parts[-3]
