@@ -9,6 +9,9 @@ one case can be asked for by path, ``results/<scene>/<case>/com.h5``.  A scene's
 ``d`` [m] and ``g`` [m/s^2] (default: ``material.d``, ``material.g``) replace
 the material's values in ``case.material``, so every consumer sees the case's own.
 
+A case runs at the scene's ``fidelity``, or at ``fidelity_by_h[h_d]`` when the
+scene names one for its thickness (``fidelity_by_h: {24: fine}``: the 24 d cases
+at fidelity ``fine``, the others at ``fidelity``); names and folders are the same.
 The settled packing depends only on (fidelity, h, width, d, g, seed): it is made
 once under ``results/packings/<fidelity>/h<h>_w<w>_s<seed>/`` (``_d<d>``,
 ``_g<g>`` appended when they differ from the material's) and shared by every
@@ -16,7 +19,8 @@ angle and drop height.
 
 A config is read by :func:`load_config` or checked in place by
 :func:`check_config`: numbers written ``1.31e10`` (a string to PyYAML) are
-read as numbers, then the JSON schema (defaults filled in) and the rules it
+read as numbers, thicknesses keying ``fidelity_by_h`` become canonical strings
+(``24:`` and ``"24.0":`` -> ``"24"``), then the JSON schema (defaults filled in) and the rules it
 cannot express are checked; every error names its key (``scenes.steady.theta[1]``).
 """
 from __future__ import annotations
@@ -102,7 +106,7 @@ class Case:
 
     scene: str
     name: str = field(metadata={"attr": "case"})
-    fidelity: str = field(metadata=PACKING)
+    fidelity: str = field(metadata=PACKING)  # the scene's fidelity, or its fidelity_by_h[h_d]
     h_d: float = field(metadata=PACKING)
     theta: float
     H_com: float | None
@@ -222,7 +226,7 @@ def load_config(*paths) -> dict:
 def validate_config(config: dict) -> dict:
     """A checked copy of ``config``, defaults filled in (:func:`check_config`).
 
-    The numerical stability of each fidelity is checked one layer down, by
+    The numerical stability of each case's fidelity is checked one layer down, by
     :func:`analysis.dem.stability.validate_config` (which calls this first).
     """
     config = copy.deepcopy(config)
@@ -234,7 +238,8 @@ def check_config(config: dict) -> dict:
     """Check ``config`` in place (snakemake's ``config``); raise :class:`ConfigError` naming the key.
 
     1. strings that read as numbers where the schema wants a number become numbers
-       (``E: 1.31e10`` is a string to PyYAML and to snakemake's config loader);
+       (``E: 1.31e10`` is a string to PyYAML and to snakemake's config loader), and the
+       thicknesses keying ``scenes.<s>.fidelity_by_h`` canonical strings (:func:`normalise_keys`);
     2. the JSON schema, defaults filled in; every error is given as ``key.path: problem``,
        unknown keys with the nearest known one;
     3. the rules the schema cannot express (:func:`cases_from_config`).
@@ -242,6 +247,7 @@ def check_config(config: dict) -> dict:
     if not isinstance(config, dict):
         raise ConfigError(f"config: expected a mapping of keys (material, fidelities, scenes, ...), got {config!r}")
     coerce_numbers(config)
+    normalise_keys(config)
     problems: list[str] = []
     for error in sorted(_validator().iter_errors(config), key=lambda e: [str(p) for p in e.absolute_path]):
         problems += [line for line in _describe(error) if line not in problems]
@@ -353,12 +359,55 @@ def coerce_numbers(config: dict, schema: dict | None = None) -> dict:
     return walk(config, root)
 
 
-def _fidelity(config: dict, name: str, scene: str) -> dict:
-    """Numerical settings of fidelity ``name``, schema defaults filled in."""
+def _h_key(h: float) -> str:
+    """The canonical text of a thickness keying ``fidelity_by_h``: 24 -> '24', 22.5 -> '22.5'
+    (exact: ``repr`` of the float, so that distinct thicknesses keep distinct keys)."""
+    h = float(h)
+    return str(int(h)) if h.is_integer() else repr(h)
+
+
+def _thickness(key) -> float | None:
+    """A ``fidelity_by_h`` key (24, 24.0, '24', '2.4e1') as a float; None if it is not a finite number."""
+    if isinstance(key, bool):
+        return None
+    if isinstance(key, (int, float)):
+        return float(key) if math.isfinite(key) else None
+    return _as_number(key, ["number"]) if isinstance(key, str) else None
+
+
+def normalise_keys(config: dict) -> dict:
+    """Key ``scenes.<s>.fidelity_by_h`` by canonical strings (:func:`_h_key`), in place.
+
+    YAML reads ``24:`` as an int key, ``24.0:`` as a float and ``"24":`` as a string; a JSON
+    schema matches string keys only.  Keys that are not numbers are kept (as text) for
+    :func:`cases_from_config` to refuse, naming them; two keys of the same thickness with
+    different fidelities (``24:`` and ``"24.0":``) are refused here.
+    """
+    scenes = config.get("scenes")
+    for name, scene in (scenes.items() if isinstance(scenes, dict) else ()):
+        mapping = scene.get("fidelity_by_h") if isinstance(scene, dict) else None
+        if not isinstance(mapping, dict):
+            continue  # absent, or not a mapping: the schema says so
+        out: dict = {}
+        given: dict = {}
+        for key, value in mapping.items():
+            h = _thickness(key)
+            canon = str(key) if h is None else _h_key(h)
+            if canon in out and out[canon] != value:
+                raise ConfigError(f"scenes.{name}.fidelity_by_h: {given[canon]!r} and {key!r} are the same "
+                                  f"thickness ({canon} d) with different fidelities ({out[canon]!r}, {value!r})")
+            out[canon], given[canon] = value, key
+        scene["fidelity_by_h"] = out
+    return config
+
+
+def _fidelity(config: dict, name: str, scene: str, key: str = "fidelity") -> dict:
+    """Numerical settings of fidelity ``name``, schema defaults filled in; an unknown name
+    is refused naming ``scenes.<scene>.<key>``."""
     fidelities = config.get("fidelities", {})
     if name not in fidelities and name != "default":
         raise ConfigError(
-            f"scenes.{scene}.fidelity: '{name}' is not defined under 'fidelities' "
+            f"scenes.{scene}.{key}: '{name}' is not defined under 'fidelities' "
             f"(defined: {sorted(fidelities) or 'none'})"
         )
     settings = copy.deepcopy(fidelities.get(name, {}))
@@ -413,9 +462,14 @@ def cases_from_config(config: dict) -> list[Case]:
         if not scene_name.replace("_", "").replace("-", "").isalnum():
             raise ConfigError(f"scenes.{scene_name}: scene names may hold letters, digits, '_' and '-' only")
         _check_scene(scene_name, scene)
-        numerics = _fidelity(config, scene["fidelity"], scene_name)
         lists = {key: list(scene.get(key, [material.get(key)] if key in MATERIAL_SWEPT else [None]))
                  for key in SWEPT}
+        # each thickness at the scene's fidelity or at its own (fidelity_by_h), each checked once
+        fidelity_of = _fidelities_by_h(scene_name, scene, lists["h_d"])
+        numerics = {scene["fidelity"]: _fidelity(config, scene["fidelity"], scene_name)}
+        for fid, key in fidelity_of.values():
+            if fid not in numerics:
+                numerics[fid] = _fidelity(config, fid, scene_name, key)
         for key, values in lists.items():
             if len(set(values)) != len(values):
                 raise ConfigError(f"scenes.{scene_name}.{key}: repeated values {values}")
@@ -431,11 +485,12 @@ def cases_from_config(config: dict) -> list[Case]:
             case_material = {**material, **{k: p[k] for k in MATERIAL_SWEPT if p[k] is not None}}
             packing = f"h{_fmt(p['h_d'])}_w{_fmt(p['width_d'])}_s{int(p['seed'])}" + "".join(
                 f"_{NAME_PREFIX[k]}{_fmt(p[k])}" for k in MATERIAL_SWEPT if p[k] != material.get(k))
+            fidelity = fidelity_of[float(p["h_d"])][0]  # packings are keyed by (fidelity, packing)
             cases.append(
                 Case(
                     scene=scene_name,
                     name="_".join(parts),
-                    fidelity=scene["fidelity"],
+                    fidelity=fidelity,
                     h_d=float(p["h_d"]),
                     theta=float(p["theta"]),
                     H_com=None if p["H_com"] is None else float(p["H_com"]),
@@ -457,7 +512,7 @@ def cases_from_config(config: dict) -> list[Case]:
                     checkpoint_every_s=None if scene["checkpoint_every_s"] is None else float(scene["checkpoint_every_s"]),
                     outputs=dict(scene["outputs"]),
                     material=case_material,
-                    numerics=dict(numerics),
+                    numerics=dict(numerics[fidelity]),
                 )
             )
             if cases[-1].slope_stop == "steady":
@@ -470,6 +525,24 @@ def cases_from_config(config: dict) -> list[Case]:
                               f"(its cases: {sorted(names)})")
         cases = [c for c in cases if not (c.scene == scene_name and c.name in exclude)]
     return cases
+
+
+def _fidelities_by_h(scene_name: str, scene: dict, h_d: list) -> dict[float, tuple[str, str]]:
+    """(fidelity, the key that names it) of each thickness of the scene: ``fidelity_by_h[h]``
+    where the scene names one, else ``fidelity``.  Keys that are not numbers, or not one of
+    the scene's ``h_d``, are refused naming the key."""
+    out = {float(h): (scene["fidelity"], "fidelity") for h in h_d}
+    listed = f"h_d: [{', '.join(_fmt(v) for v in h_d)}]"
+    for key, name in (scene.get("fidelity_by_h") or {}).items():
+        h = _thickness(key)
+        if h is None:
+            raise ConfigError(f"scenes.{scene_name}.fidelity_by_h.{key}: not a number: the keys are thicknesses "
+                              f"h_d [d] of the scene ({listed}), e.g. {_fmt(h_d[0])}: <fidelity>")
+        if h not in out:
+            raise ConfigError(f"scenes.{scene_name}.fidelity_by_h: {_h_key(h)} is not a thickness of the scene "
+                              f"({listed})")
+        out[h] = (name, f"fidelity_by_h.{_h_key(h)}")
+    return out
 
 
 def _check_steady(scene: str, case: Case) -> None:

@@ -7,4 +7,9 @@ fidelities:
     dt_factor: 1
     pair_style: granular
     max_overlap_d: 0.05
+  repose:   # the same numerics: at dt_factor 1 no thickness needs a finer step
+    E: 1.31e10
+    dt_factor: 1
+    pair_style: granular
+    max_overlap_d: 0.05
 ranks: 2

@@ -1,15 +1,18 @@
 # The paper's experiments at the paper's sizes (Parez & Aharonov 2015, section 2.1 and
 # Figures 3-5): periodic width 96 d, h = 24-96 d, theta = 17-23 deg, seed ensembles,
-# sized to run on a 2-core workstation in about two hours (bench/results/paper_run.json):
+# every panel of Figures 3-5 with at least 3 seeds (5 for the thin runout points), on a 2-core
+# workstation in a few hours (bench/results/paper_run.json):
 #   make paper                      # snakemake -j2 --configfile config/paper.yaml, timed
 #   snakemake -j2 --configfile config/paper.yaml config/paper_full.yaml
-#                                   # the whole matrix (72 d, a third 96 d seed, 96 d runout from
-#                                   # H_COM = 20 m, 5 seeds for d and g, 96 d steady flows): hours more
+#                                   # beyond the figures: 96 d runout from H_COM = 20 m on 19 and
+#                                   # 23 deg, 96 d steady flows and a held-out flow in the calibration
 #   snakemake -j2 --configfile config/paper.yaml config/exact_numerics.yaml
 #                                   # the same cases at the paper's own numerics (a cluster job)
 # Fidelity 'production' is the project's fast default (E as the paper, 40x its time
-# step, gran/hertz/history; bench/results/pareto.md); config/exact_numerics.yaml
-# redefines it as the paper's numerics (dt_factor 1, pair granular).
+# step, gran/hertz/history; bench/results/pareto.md); 'repose' halves its time step for the
+# 24 d layers near repose (17 deg), where the time-step front of bench/results/validation.md
+# resolves dt_factor 40 as slow (-36 +- 11 %) and does not resolve dt_factor 20 (+11 +- 9 %).
+# config/exact_numerics.yaml redefines both as the paper's numerics (dt_factor 1, pair granular).
 material:
   d: 0.1
   poisson: 0.235
@@ -25,6 +28,11 @@ fidelities:
     dt_factor: 40
     pair_style: gran/hertz/history
     max_overlap_d: 0.05
+  repose:
+    E: 1.31e10
+    dt_factor: 20
+    pair_style: gran/hertz/history
+    max_overlap_d: 0.05
 
 ranks: 1
 
@@ -32,20 +40,20 @@ scenes:
   acceleration:
     description: "Figure 3: h = 2.4-9.6 m at 17 deg, each followed until steady (>= 3 T window after the transient)"
     fidelity: production
+    fidelity_by_h: {24: repose}   # near repose: the finer time step of the front
     stages: slope
     slope_stop: steady
     steady_min_T: 3
     steady_tol: 0.02
     duration_s: 600
-    h_d: [24, 48, 96]
+    # a 96 d layer followed to steady flow is ~55 min of one core here (bench/results/paper_cost_check.csv).
+    # At 17 deg a 24 d layer is near h_stop and the onset of flow is stochastic: at dt_factor 40
+    # seed 1 came to rest (v_COM ~ 1e-12 m/s at 600 s); a layer at rest never passes the steady
+    # test, so its run fails, as it should
+    h_d: [24, 48, 72, 96]
     theta: [17]
     width_d: [96]
     seed: [1, 2, 3]
-    # a 96 d layer followed to steady flow is ~45 min of one core here: two seeds fit the
-    # two-hour set (config/paper_full.yaml runs the third and h = 72 d).  h24_s1 came to rest
-    # (v_COM ~ 1e-12 m/s at 600 s): at 17 deg a 24 d layer is near h_stop, the onset of flow is
-    # stochastic, and a layer at rest never passes the steady test (its run fails, as it should)
-    exclude: [h96_s2, h24_s1]
     outputs: {com_every_s: 0.2}
   deceleration:
     description: "Figure 4: the 96 d layer decelerating on the flat plane; dumps for the grain picture"
@@ -98,7 +106,7 @@ scenes:
     H_com: [4]
     d: [0.05, 0.2]
     width_d: [96]
-    seed: [1, 2, 3]
+    seed: [1, 2, 3, 4, 5]
     outputs: {com_every_s: 0.05}
   runout_g:
     description: "Figure 5: the same, varying gravity g"
@@ -112,11 +120,12 @@ scenes:
     H_com: [4]
     g: [4.905, 19.62]
     width_d: [96]
-    seed: [1, 2, 3]
+    seed: [1, 2, 3, 4, 5]
     outputs: {com_every_s: 0.05}
   steady:
     description: "Calibration of mu(I) and basal slip: 24 and 48 d, 17-21 deg (96 d: config/steady_h96.yaml)"
     fidelity: production
+    fidelity_by_h: {24: repose}   # the 24 d flows at the fidelity of Figure 3's 24 d layers
     stages: slope
     slope_stop: steady
     steady_tol: 0.02

@@ -83,8 +83,10 @@ def test_validation_outputs_pair_every_scene_and_seed(tiny_suite):
     summary = read_csv(tiny_suite / "results" / "validation.csv")
     runs = read_csv(tiny_suite / "results" / "validation_runs.csv")
     assert list(summary[0]) == validation.COLUMNS and list(runs[0]) == validation.RUN_COLUMNS
-    assert [s["scene"] for s in summary] == spec["scenes"]  # one row per scene, in the config's order
-    assert len(runs) == sum(len(scenes[name]["seed"]) for name in spec["scenes"])  # scenes x seeds
+    # one row per scene and fidelity, in the config's order
+    assert [(s["scene"], s["fidelity"]) for s in summary] == [(n, f) for n in spec["scenes"] for f in spec["fidelities"]]
+    # scenes x fidelities x seeds
+    assert len(runs) == len(spec["fidelities"]) * sum(len(scenes[name]["seed"]) for name in spec["scenes"])
     for s in summary:
         seeds = scenes[s["scene"]]["seed"]
         assert int(s["n_seeds"]) == len(seeds) and s["seeds"] == " ".join(map(str, seeds))
@@ -92,13 +94,13 @@ def test_validation_outputs_pair_every_scene_and_seed(tiny_suite):
         assert s["measure"] == ("distance" if flat else "v_mean")
         assert (s["r_flat"] != "") == flat
         assert s["resolved"] in ("True", "False") and s["resolution_met"] in ("True", "False")
-        assert s["settle_fidelity"] == spec["reference"] and s["fidelity"] == spec["fidelity"]
+        assert s["settle_fidelity"] == spec["reference"] and s["fidelity"] in spec["fidelities"]
     for r in runs:
         assert num(r["value_ref"]) > 0 and num(r["cpu_s_ref"]) > 0 and num(r["cpu_s"]) > 0
         assert num(r["r"]) == pytest.approx((num(r["value"]) - num(r["value_ref"])) / num(r["value_ref"]),
                                             rel=1e-3, abs=1e-4)
     md = (tiny_suite / "results" / "validation.md").read_text()
-    assert md.startswith(f"`{spec['fidelity']}`") and f"reference `{spec['reference']}`" in md.splitlines()[0]
+    assert md.startswith(f"`{spec['fidelities'][0]}`") and f"reference `{spec['reference']}`" in md.splitlines()[0]
     # every flow of a record starts from its packing, settled with the reference; a record
     # holds every scene on that packing (two scenes share the pareto packings here)
     records = sorted((tiny_suite / "raw" / "runs" / "validation" / spec["reference"]).glob("*.json"))
@@ -111,6 +113,49 @@ def test_validation_outputs_pair_every_scene_and_seed(tiny_suite):
         assert len({f["raw"] for f in data["flows"]}) == len(data["flows"])  # no two flows in one folder
         n_scenes.append(len({f["scene"] for f in data["flows"]}))
     assert max(n_scenes) == 2 and min(n_scenes) == 1
+
+
+def test_a_fidelity_added_to_the_validation_runs_only_its_own_flows(tiny_suite, tmp_path):
+    """Adding a fidelity to a finished study (a time-step front) reuses every flow that ran
+    from the same deck and packing; a packing that changed is never reused."""
+    import shutil
+
+    from lrobench import runs as bench_runs
+
+    work = tmp_path / "suite"
+    shutil.copytree(tiny_suite, work, symlinks=True)
+    config = yaml.safe_load(TINY.read_text())
+    spec = config["bench"]["studies"]["validation"]
+    old = list(spec["fidelities"])
+    spec["fidelities"] = ["dt10", *old]
+    extended = tmp_path / "extended.yaml"
+    extended.write_text(yaml.safe_dump(config))
+    cmd = [str(SNAKEMAKE), "-s", str(BENCH / "Snakefile"), "--directory", str(work), "--configfile", str(extended),
+           "-j1", "--rerun-triggers", "mtime", "--forcerun", "run_group", "validation", "--", "results/validation.csv"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    suite = Suite(config)
+    groups = suite.groups["validation"].values()
+    logs = "".join((work / "raw" / "logs" / "runs" / "validation" / g.fidelity / f"{g.packing}.log").read_text()
+                   for g in groups)
+    flows = [c for g in groups for c in g.flows]
+    reused = [c for c in flows if c.fidelity != "dt10"]
+    assert logs.count("finished earlier from the same deck and packing, reused") == len(reused)
+    summary = read_csv(work / "results" / "validation.csv")
+    assert [(s["scene"], s["fidelity"]) for s in summary] == [(name, f) for name in spec["scenes"]
+                                                              for f in spec["fidelities"]]
+    # the rows of the fidelity that was there before are unchanged
+    before = {(s["scene"], s["fidelity"]): s["r"] for s in read_csv(tiny_suite / "results" / "validation.csv")}
+    assert all(s["r"] == before[(s["scene"], s["fidelity"])] for s in summary if s["fidelity"] in old)
+    # a packing that is no longer the one a flow started from: the flow is not reused
+    group = next(iter(groups))
+    case = group.flows[0]
+    packing = work / "raw" / "packings" / group.fidelity / group.packing
+    out = work / group.run_dir(case)
+    assert bench_runs.finished_flow(case, packing, out) is not None
+    restart = packing / "settled.restart"
+    restart.write_bytes(restart.read_bytes() + b"\0")
+    assert bench_runs.finished_flow(case, packing, out) is None
 
 
 def test_fitted_files_load_in_the_project(tiny_suite):

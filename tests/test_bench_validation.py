@@ -62,7 +62,7 @@ def _slope_records(factors) -> list[dict]:
 
 
 def _summary(records, scenes=None) -> tuple[list[dict], list[dict]]:
-    rows = validation.paired_rows(records, REF, FID, scenes or {SLOPE: "slope"})
+    rows = validation.paired_rows(records, REF, [FID], scenes or {SLOPE: "slope"})
     return rows, validation.summary_rows(rows, tolerance=0.02, resolution=0.01)
 
 
@@ -104,6 +104,22 @@ def test_resolution_aim_fails_when_the_seeds_scatter():
     assert s["resolution_met"] is False and s["within_tolerance"] is False and s["resolved"] is False
 
 
+def test_a_time_step_front_gives_one_row_per_fidelity_each_paired_with_the_reference():
+    fine = "dt10_hh"
+    records = [_record(s, [_flow(SLOPE, REF, s, T, _v(s), cpu_s=100.0), _flow(SLOPE, FID, s, T, 0.7 * _v(s)),
+                           _flow(SLOPE, fine, s, T, 0.99 * _v(s), cpu_s=8.0)]) for s in (1, 2, 3)]
+    rows = validation.paired_rows(records, REF, [fine, FID], {SLOPE: "slope"})
+    assert [(r["fidelity"], r["seed"]) for r in rows] == [(fine, 1), (fine, 2), (fine, 3), (FID, 1), (FID, 2), (FID, 3)]
+    s_fine, s_default = validation.summary_rows(rows, tolerance=0.02, resolution=0.01)
+    assert s_fine["fidelity"] == fine and s_fine["r"] == pytest.approx(-0.01) and s_fine["cpu_ratio"] == 12.5
+    assert s_default["r"] == pytest.approx(-0.3) and s_default["resolved"] is True  # SE 0: |r| > 2 SE
+    assert s_fine["within_tolerance"] is True and s_default["within_tolerance"] is False
+    md = validation.markdown([s_fine, s_default])
+    assert md.startswith(f"`{fine}` (dt_factor") and f"| {SLOPE} | slope | 24 | 48 | 20 | {fine} |" in md
+    with pytest.raises(ValueError, match="no run of"):
+        validation.paired_rows(records, REF, ["dt20_hh"], {SLOPE: "slope"})
+
+
 def test_one_seed_gives_no_verdict():
     _, (s,) = _summary(_slope_records([1.05]))
     assert math.isnan(s["r_se"]) and s["resolved"] is None and s["within_tolerance"] is None
@@ -137,17 +153,17 @@ def test_a_slope_flat_run_not_at_rest_on_the_flat_plane_is_refused():
     ref, fid = _flat_run(1, REF, 1.0, 2.0), _flat_run(1, FID, 1.0, 2.0)
     fid["com"]["stage"] = [1.0] * len(fid["com"]["stage"])
     with pytest.raises(ValueError, match="does not end on the flat plane"):
-        validation.paired_rows([_record(1, [ref, fid])], REF, FID, {FLAT: "slope+flat"})
+        validation.paired_rows([_record(1, [ref, fid])], REF, [FID], {FLAT: "slope+flat"})
 
 
 def test_a_record_shared_by_two_scenes_gives_one_row_per_scene():
     rec = _record(1, [_flow(SLOPE, REF, 1, T, _v(1)), _flow(SLOPE, FID, 1, T, _v(1)),
                       _flat_run(1, REF, 1.0, 2.0), _flat_run(1, FID, 1.02, 2.0)])
-    rows = validation.paired_rows([rec], REF, FID, SCENES)
+    rows = validation.paired_rows([rec], REF, [FID], SCENES)
     assert [(r["scene"], r["measure"]) for r in rows] == [(SLOPE, "v_mean"), (FLAT, "distance")]
     assert rows[0]["r"] == 0.0 and rows[1]["r"] == pytest.approx(0.02)
     with pytest.raises(ValueError, match="no run of"):
-        validation.paired_rows([_record(1, [_flow(SLOPE, REF, 1, T, _v(1))])], REF, FID, SCENES)
+        validation.paired_rows([_record(1, [_flow(SLOPE, REF, 1, T, _v(1))])], REF, [FID], SCENES)
 
 
 def test_tables_and_the_document_say_not_resolved_never_zero(tmp_path):
@@ -159,7 +175,7 @@ def test_tables_and_the_document_say_not_resolved_never_zero(tmp_path):
         p.write_text(json.dumps(rec))
         paths.append(str(p))
     out = {k: tmp_path / f"validation{k}" for k in ("_runs.csv", ".csv", ".md")}
-    validation.validation_tables(paths, out["_runs.csv"], out[".csv"], out[".md"], REF, FID, {SLOPE: "slope"},
+    validation.validation_tables(paths, out["_runs.csv"], out[".csv"], out[".md"], REF, [FID], {SLOPE: "slope"},
                                  tolerance=0.02, resolution=0.01)
     (row,) = read_csv(out[".csv"])
     assert list(row) == validation.COLUMNS and row["resolved"] == "False"
@@ -197,7 +213,7 @@ def test_validation_groups_share_packings_and_keep_records_unique():
     assert len({g.record for g in groups.values()}) == len(groups)
     cases = [c for g in groups.values() for c in g.flows]
     expected = sum(len(suite.cases(name, spec["reference"])) for name in spec["scenes"])
-    assert len(cases) == 2 * expected  # every case at the reference and the fidelity
+    assert len(cases) == (1 + len(spec["fidelities"])) * expected  # every case at the reference and each fidelity
     for (settle_with, packing), g in groups.items():
         assert settle_with == spec["reference"] and {c.packing for c in g.flows} == {packing}
         dirs = [g.run_dir(c) for c in g.flows]
@@ -209,13 +225,15 @@ def test_validation_groups_share_packings_and_keep_records_unique():
 @pytest.mark.parametrize("edit, message", [
     (lambda c: c["bench"]["studies"]["validation"].update(scenes=["val_slope", "nope"]),
      r"bench.studies.validation.scenes: 'nope' is not a scene"),
-    (lambda c: c["bench"]["studies"]["validation"].update(fidelity="nonexistent"),
+    (lambda c: c["bench"]["studies"]["validation"].update(fidelities=["dt20_hh", "nonexistent"]),
      r"bench.studies.validation: fidelity 'nonexistent'"),
     (lambda c: c["fidelities"].update(soft={"E": 1.31e8, "dt_factor": 5, "max_overlap_d": 0.5})
-     or c["bench"]["studies"]["validation"].update(fidelity="soft"),
-     r"bench.studies.validation.fidelity: 'soft' has E = 1.31e\+08 Pa.*one stiffness"),
-    (lambda c: c["bench"]["studies"]["validation"].update(fidelity="ref"),
-     r"bench.studies.validation.fidelity: 'ref' is the reference itself"),
+     or c["bench"]["studies"]["validation"].update(fidelities=["dt20_hh", "soft"]),
+     r"bench.studies.validation.fidelities\[1\]: 'soft' has E = 1.31e\+08 Pa.*one stiffness"),
+    (lambda c: c["bench"]["studies"]["validation"].update(fidelities=["ref", "dt20_hh"]),
+     r"bench.studies.validation.fidelities: 'ref' is the reference itself"),
+    (lambda c: c["bench"]["studies"]["validation"].update(default="dt10"),
+     r"bench.studies.validation.default: 'dt10' is not one of bench.studies.validation.fidelities"),
     (lambda c: c["scenes"]["val_slope"].update(theta=[20, 24]),
      r"bench.studies.validation.scenes: scene 'val_slope' sweeps theta"),
 ])

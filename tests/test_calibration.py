@@ -275,6 +275,27 @@ def test_rheology_json_carries_both_models_with_covariance(tmp_path):
     assert models[SLIP_PROP].cov.shape == (4, 4) and models[SLIP_PROP].needs_thickness
 
 
+def test_settings_name_every_fidelity_of_the_fitted_cases():
+    """A steady scene may run a thickness at another fidelity (scenes.<s>.fidelity_by_h): the
+    calibration names each, with its numerics and thicknesses, and each case its own."""
+    rng = np.random.default_rng(3)
+    cases = []
+    for h_d in (24, 48):
+        for th in (18.0, 20.0, 22.0):
+            com, prof, attrs = steady_case(th, h_d=h_d, rng=rng, rh=TRUE_SLIP, seed=1)
+            if h_d == 24:
+                attrs = {**attrs, "fidelity": "fine", "dt_factor": 5.0}
+            cases.append(cal.measure_case(com, prof, attrs))
+    c = cal.calibrate(cases)
+    assert c.settings["fidelity"] == "fine,synthetic" and c.settings["dt_factor"] is None
+    assert c.settings["E"] == 1.31e9  # shared
+    assert c.settings["fidelities"] == {"fine": {"E": 1.31e9, "dt_factor": 5.0, "h_d": [24.0]},
+                                        "synthetic": {"E": 1.31e9, "dt_factor": 20.0, "h_d": [48.0]}}
+    assert {(r["h_d"], r["fidelity"]) for r in c.cases} == {(24.0, "fine"), (48.0, "synthetic")}
+    one = cal.calibrate([x for x in cases if x.h_d == 48])
+    assert (one.settings["fidelity"], one.settings["E"], one.settings["dt_factor"]) == ("synthetic", 1.31e9, 20.0)
+
+
 def test_old_rheology_json_still_loads(tmp_path):
     p = tmp_path / "old.json"
     p.write_text(json.dumps({"mu0": 0.26, "beta": 0.9, "nu": 0.8, "mu0_err": 0.01, "beta_err": 0.05,

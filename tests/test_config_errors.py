@@ -38,6 +38,11 @@ def _expensive(config):
     config["scenes"]["slope"].update(fidelity="paper", h_d=[96], width_d=[96], duration_s=20000)
 
 
+def _unstable_for_12(config):
+    config["fidelities"]["soft"] = {"E": 1.31e9, "dt_factor": 400}
+    config["scenes"]["slope"]["fidelity_by_h"] = {12: "soft"}
+
+
 # (what is broken, mutation, the key the message must name, validator)
 BROKEN = [
     ("negative", _set("scenes.slope.h_d", [-12]), "scenes.slope.h_d[0]", stability.validate_config),
@@ -58,6 +63,14 @@ BROKEN = [
     ("restitution model without e", _set("material.damping", "coeff_restitution"), "material.restitution",
      stability.validate_config),
     ("unstable time step", _set("fidelities.f.dt_factor", 400), "dt_factor = 400", stability.validate_config),
+    ("fidelity of one thickness not defined", _set("scenes.slope.fidelity_by_h", {12: "fats"}),
+     "scenes.slope.fidelity_by_h.12: 'fats' is not defined under 'fidelities'", stability.validate_config),
+    ("fidelity of a thickness the scene lacks", _set("scenes.slope.fidelity_by_h", {24: "f"}),
+     "scenes.slope.fidelity_by_h: 24 is not a thickness of the scene (h_d: [12])", stability.validate_config),
+    ("fidelity keyed by a word", _set("scenes.slope.fidelity_by_h", {"thin": "f"}),
+     "scenes.slope.fidelity_by_h.thin: not a number", stability.validate_config),
+    ("unstable fidelity of one thickness", _unstable_for_12, "scenes.slope (fidelity 'soft', h_d = 12)",
+     stability.validate_config),
     ("months of CPU", _expensive, "scenes.slope (case h96)", stability.validate_config),
 ]
 
@@ -77,6 +90,22 @@ def test_broken_config_is_refused_naming_the_key(what, mutate, key, validator):
     with pytest.raises(ValueError) as err:
         stability.validate_config(config)
     assert key in str(err.value)
+
+
+@pytest.mark.parametrize("by_h, refused", [({}, True), ({12: "fine"}, True), ({48: "fine"}, False)],
+                         ids=["scene fidelity", "the other thickness finer", "the thick layer finer"])
+def test_the_stability_check_sees_each_thickness_at_its_own_fidelity(by_h, refused):
+    """dt_factor 40 at E = 1.31e9 Pa is stable for 12 d, not for 48 d (bench/results/stability_map.json):
+    the scene is refused unless its 48 d cases run at a finer fidelity (fidelity_by_h)."""
+    config = copy.deepcopy(BASE)
+    config["fidelities"] = {"coarse": {"E": 1.31e9, "dt_factor": 40}, "fine": {"E": 1.31e9, "dt_factor": 10}}
+    config["scenes"] = {"slope": {**BASE["scenes"]["slope"], "fidelity": "coarse", "h_d": [12, 48],
+                                  "fidelity_by_h": by_h}}
+    if refused:
+        with pytest.raises(ConfigError, match=r"scenes\.slope \(fidelity 'coarse', h_d = 48\): dt_factor = 40"):
+            stability.validate_config(config)
+    else:
+        stability.validate_config(config)
 
 
 def test_the_cost_refusal_gives_the_predicted_time_and_the_keys_that_drive_it():

@@ -136,3 +136,40 @@ def test_a_d_sweep_adds_its_cases_and_only_the_packing_it_needs(tiny_run, tiny_c
     want = {f"{r}:acceleration/{c.name}" for c in new for r in LAMMPS} | {"fig3", "paper_claims", "all"}
     want |= {f"initial_packing:{fidelity}/{small.packing}", f"settle:{fidelity}/{small.packing}"}
     assert got == want, f"planned but not affected {sorted(got - want)}; affected but not planned {sorted(want - got)}"
+
+
+def _other_fidelity(config, scene):
+    return next(f for f in config["fidelities"] if f != config["scenes"][scene]["fidelity"])
+
+
+def test_fidelity_by_h_reruns_that_thickness_with_its_own_packing_and_nothing_else(tiny_run, tiny_config, tmp_path):
+    """acceleration shares its packing (tiny/h12_w16_s1) with deceleration: its 12 d cases moved to
+    another fidelity settle their own packing under that fidelity and rerun; deceleration and steady do not."""
+    config = copy.deepcopy(tiny_config)
+    scene = config["scenes"]["acceleration"]
+    (h,) = scene["h_d"]
+    other = _other_fidelity(config, "acceleration")
+    scene["fidelity_by_h"] = {h: other}
+    want = expected(config, {"acceleration"}, LAMMPS, packings=True)
+    assert {j for j in want if j.startswith("settle:")} == {f"settle:{other}/h12_w16_s1"}
+    got = planned(tiny_run, config, tmp_path)
+    assert got == want, f"planned but not affected {sorted(got - want)}; affected but not planned {sorted(want - got)}"
+
+
+def test_fidelity_by_h_leaves_the_other_thicknesses_alone(tiny_run, tiny_config, tmp_path):
+    """A second thickness at another fidelity: only its own (new) cases and packing are planned,
+    the 12 d case keeps the scene's fidelity and its results; a key naming the scene's own fidelity plans nothing."""
+    config = copy.deepcopy(tiny_config)
+    scene = config["scenes"]["acceleration"]
+    other = _other_fidelity(config, "acceleration")
+    scene["h_d"] = scene["h_d"] + [18]
+    scene["fidelity_by_h"] = {"18": other}
+    got = planned(tiny_run, config, tmp_path)
+    want = {f"{r}:acceleration/h18" for r in LAMMPS} | {"fig3", "paper_claims", "all"}
+    want |= {f"initial_packing:{other}/h18_w16_s1", f"settle:{other}/h18_w16_s1"}
+    assert got == want, f"planned but not affected {sorted(got - want)}; affected but not planned {sorted(want - got)}"
+
+    config = copy.deepcopy(tiny_config)
+    scene = config["scenes"]["acceleration"]
+    scene["fidelity_by_h"] = {scene["h_d"][0]: scene["fidelity"]}
+    assert planned(tiny_run, config, tmp_path) == set()

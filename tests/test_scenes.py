@@ -48,6 +48,70 @@ def test_exclude_of_an_unknown_case_names_the_key():
         cases_from_config(validate_config(config))
 
 
+BY_H = {"fidelities": {"coarse": {"E": 1.31e10, "dt_factor": 40}, "fine": {"E": 1.31e10, "dt_factor": 5}},
+        "scenes": {"sweep": {"fidelity": "coarse", "h_d": [24, 48], "theta": [20], "width_d": [48], "seed": [1, 2]}}}
+
+
+@pytest.mark.parametrize("key", [24, "24", 24.0, "24.0"], ids=["int", "str", "float", "str-float"])
+def test_fidelity_by_h_runs_one_thickness_at_its_own_fidelity(key):
+    config = copy.deepcopy(BY_H)
+    config["scenes"]["sweep"]["fidelity_by_h"] = {key: "fine"}
+    config = validate_numerics(config)
+    cases = cases_from_config(config)
+    assert [(c.name, c.fidelity, c.numerics["dt_factor"]) for c in cases] == [
+        ("h24_s1", "fine", 5), ("h24_s2", "fine", 5), ("h48_s1", "coarse", 40), ("h48_s2", "coarse", 40)]
+    # each case's own numerics, in its HDF5 attributes and its rerun trigger
+    assert cases[0].attributes()["fidelity"] == "fine" and cases[0].attributes()["dt_factor"] == 5
+    assert '"dt_factor": 40' in cases[2].settings("packing")
+    # packings keyed by (fidelity, packing): the 24 d layers settle at fidelity fine
+    assert sorted(packings_from_cases(cases)) == [("coarse", "h48_w48_s1"), ("coarse", "h48_w48_s2"),
+                                                  ("fine", "h24_w48_s1"), ("fine", "h24_w48_s2")]
+    # the stored (snakemake's) config keys the thickness by a canonical string, and stays valid
+    assert config["scenes"]["sweep"]["fidelity_by_h"] == {"24": "fine"}
+    assert cases_from_config(validate_config(config)) == cases
+
+
+def test_without_fidelity_by_h_every_thickness_keeps_the_scene_fidelity():
+    config = validate_config(BY_H)
+    assert config["scenes"]["sweep"]["fidelity_by_h"] == {}
+    assert {c.fidelity for c in cases_from_config(config)} == {"coarse"}
+
+
+def test_fidelity_by_h_applies_to_every_case_of_the_thickness_only():
+    config = copy.deepcopy(BY_H)
+    config["scenes"]["sweep"].update(h_d=[24, 48, 22.5], theta=[20, 22], seed=[1],
+                                     fidelity_by_h={22.5: "fine", 48: "coarse"})
+    cases = cases_from_config(validate_config(config))
+    assert {c.name: c.fidelity for c in cases} == {
+        "h24_theta20": "coarse", "h24_theta22": "coarse", "h48_theta20": "coarse", "h48_theta22": "coarse",
+        "h22.5_theta20": "fine", "h22.5_theta22": "fine"}
+
+
+@pytest.mark.parametrize("by_h, words", [
+    ({30: "fine"}, r"scenes\.sweep\.fidelity_by_h: 30 is not a thickness of the scene \(h_d: \[24, 48\]\)"),
+    ({"30": "fine"}, r"scenes\.sweep\.fidelity_by_h: 30 is not a thickness of the scene"),
+    ({"thin": "fine"}, r"scenes\.sweep\.fidelity_by_h\.thin: not a number"),
+    ({24: "fien"}, r"scenes\.sweep\.fidelity_by_h\.24: 'fien' is not defined under 'fidelities' "
+                   r"\(defined: \['coarse', 'fine'\]\)"),
+    ({24: 5}, r"scenes\.sweep\.fidelity_by_h\.24: 5 is not of type 'string'"),
+    ({24: "fine", "24.0": "coarse"}, r"scenes\.sweep\.fidelity_by_h: 24 and '24\.0' are the same thickness"),
+], ids=["not a thickness", "not a thickness (str)", "not a number", "unknown fidelity", "not a name", "twice"])
+def test_fidelity_by_h_errors_name_the_key(by_h, words):
+    config = copy.deepcopy(BY_H)
+    config["scenes"]["sweep"]["fidelity_by_h"] = by_h
+    with pytest.raises(ConfigError, match=words):
+        validate_config(config)
+
+
+def test_fidelity_by_h_in_yaml_reads_int_and_string_keys(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text("fidelities: {coarse: {dt_factor: 40}, fine: {dt_factor: 5}}\n"
+                    "scenes:\n  a: {fidelity: coarse, h_d: [24, 48, 96], theta: [20],\n"
+                    "      fidelity_by_h: {24: fine, '96': fine}}\n")
+    cases = cases_from_config(load_config(path))
+    assert [(c.name, c.fidelity) for c in cases] == [("h24", "fine"), ("h48", "coarse"), ("h96", "fine")]
+
+
 @pytest.mark.parametrize(
     "mutate, words",
     [

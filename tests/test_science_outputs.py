@@ -160,3 +160,14 @@ def test_figure5_ensemble_keeps_grain_sizes_apart():
     fig, rows = figures.figure5(cases, TRUE_RHEOLOGY, solver=False)
     ens = figures.fig5_ensemble(rows)
     assert sorted(e["n_seeds"] for e in ens) == [2, 2]
+
+
+def test_provenance_pairs_each_fidelity_with_its_numerics():
+    """One fidelity: as before; several (a scene's fidelity_by_h): each with its E, dt_factor and h_d."""
+    a = {"scene": "acceleration", "fidelity": "default", "E": 1.31e10, "dt_factor": 40.0, "h_d": 48.0,
+         "width_d": 96.0, "seed": 1, "lammps_version": "x"}
+    assert figures.provenance([a, {**a, "seed": 2}]) == (
+        "scene acceleration, fidelity default (E = 1.31e+10 Pa, dt_factor 40), width 96 d, seeds 1,2, LAMMPS x")
+    text = figures.provenance([a, {**a, "fidelity": "fine", "dt_factor": 10.0, "h_d": 24.0}])
+    assert "fidelities default (E = 1.31e+10 Pa, dt_factor 40; h_d 48), fine (E = 1.31e+10 Pa, dt_factor 10; h_d 24)" \
+        in text

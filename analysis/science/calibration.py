@@ -253,7 +253,8 @@ class SteadyCase:
         return ensemble.group_name(self.case)
 
     def summary(self) -> dict:
-        out = {"scene": self.scene, "case": self.case, "group": self.group, "seed": self.seed,
+        out = {"scene": self.scene, "case": self.case, "fidelity": str(self.attrs.get("fidelity", "")),
+               "group": self.group, "seed": self.seed,
                "theta": self.theta, "h": self.h, "h_d": self.h_d,
                "mu": math.tan(math.radians(self.theta)), "I_mean": self.I_mean, "I_err": self.I_err,
                "nu_mean": self.nu_mean, "nu_err": self.nu_err, "t_start": self.t_start,
@@ -769,6 +770,29 @@ def choose_slip_model(fits: dict, h_d) -> dict:
     return {"chosen": best, "rule": SLIP_CHOICE_RULE, "chi2_dof": chi, "n_thicknesses": n_h, "reason": reason}
 
 
+def _numerics_of(cases: list[SteadyCase]) -> dict:
+    """``fidelity``, ``E`` and ``dt_factor`` of the fitted cases, for ``settings``, and ``fidelities``:
+    E, dt_factor and the thicknesses of each fidelity.  A scene may run its thicknesses at different
+    fidelities (``scenes.<s>.fidelity_by_h``): ``fidelity`` then joins their names and ``E``,
+    ``dt_factor`` are None where the fidelities disagree (``fidelities`` gives each)."""
+    by: dict[str, dict] = {}
+    for c in cases:
+        a = c.attrs
+        f = by.setdefault(str(a.get("fidelity", "")), {
+            "E": float(a["E"]) if "E" in a else None,
+            "dt_factor": float(a["dt_factor"]) if "dt_factor" in a else None, "h_d": []})
+        if c.h_d not in f["h_d"]:
+            f["h_d"].append(c.h_d)
+    for f in by.values():
+        f["h_d"].sort()
+
+    def one(key):
+        values = {f[key] for f in by.values()}
+        return values.pop() if len(values) == 1 else None
+
+    return {"fidelity": ",".join(by), "E": one("E"), "dt_factor": one("dt_factor"), "fidelities": by}
+
+
 def calibrate(cases: list[SteadyCase], tol_linear=0.01, in_fit=None, slip_velocity=SLIP_VELOCITY) -> Calibration:
     """Fit Eq. 5 (group means over seeds), nu_flow, the slip law and the saturating law.
 
@@ -906,9 +930,7 @@ def calibrate(cases: list[SteadyCase], tol_linear=0.01, in_fit=None, slip_veloci
     settings = {**opts, "linear_tol_mu": tol_linear, "slip_velocity": slip_velocity,
                 "I_range_data": [float(np.nanmin(Ib)), float(np.nanmax(Ib))],
                 "scene": ",".join(dict.fromkeys(c.scene for c in fit_cases)),
-                "fidelity": str(a.get("fidelity", "")),
-                "E": float(a["E"]) if "E" in a else None,
-                "dt_factor": float(a["dt_factor"]) if "dt_factor" in a else None,
+                **_numerics_of(fit_cases),
                 "d": d, "rho_p": float(a.get("rho_p", float("nan"))),
                 "lammps_version": str(a.get("lammps_version", "")),
                 "profiles_average": sorted({c.averaging for c in cases}),

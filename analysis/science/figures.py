@@ -34,13 +34,17 @@ from analysis.science.tables import write_table
 
 
 def provenance(attrs_list) -> str:
-    """One line naming scene(s), fidelity, E, dt_factor, seeds and the LAMMPS version of the inputs."""
+    """One line naming scene(s), fidelity, E, dt_factor, seeds and the LAMMPS version of the inputs.
+
+    Cases at several fidelities (a scene's ``fidelity_by_h``) name each with its own E,
+    dt_factor and thicknesses: ``fidelities fine (E = ..., dt_factor 10; h_d 24), default (...)``.
+    """
     if isinstance(attrs_list, dict):
         attrs_list = [attrs_list]
 
-    def uniq(key, fmt="{}"):
+    def uniq(key, fmt="{}", among=None):
         vals = []
-        for a in attrs_list:
+        for a in attrs_list if among is None else among:
             v = a.get(key)
             if v is None:
                 continue
@@ -49,8 +53,18 @@ def provenance(attrs_list) -> str:
                 vals.append(s)
         return ",".join(vals) if vals else "?"
 
-    return (f"scene {uniq('scene')}, fidelity {uniq('fidelity')} (E = {uniq('E', '{:.3g}')} Pa, "
-            f"dt_factor {uniq('dt_factor', '{:g}')}), width {uniq('width_d', '{:g}')} d, "
+    fids = list(dict.fromkeys(str(a["fidelity"]) for a in attrs_list if a.get("fidelity") is not None))
+    if len(fids) > 1:
+        each = []
+        for f in fids:
+            among = [a for a in attrs_list if str(a.get("fidelity")) == f]
+            each.append(f"{f} (E = {uniq('E', '{:.3g}', among)} Pa, dt_factor {uniq('dt_factor', '{:g}', among)}; "
+                        f"h_d {uniq('h_d', '{:g}', among)})")
+        fidelity = "fidelities " + ", ".join(each)
+    else:
+        fidelity = (f"fidelity {uniq('fidelity')} (E = {uniq('E', '{:.3g}')} Pa, "
+                    f"dt_factor {uniq('dt_factor', '{:g}')})")
+    return (f"scene {uniq('scene')}, {fidelity}, width {uniq('width_d', '{:g}')} d, "
             f"seeds {uniq('seed')}, LAMMPS {uniq('lammps_version')}")
 
 

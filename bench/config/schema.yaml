@@ -68,14 +68,16 @@ properties:
                       description: "largest acceptable relative difference of the time-mean v_COM"}
       validation:
         description: >
-          one cheap fidelity against the reference on several scenes, each seed of a scene flowing at
-          both from one packing settled once (paired seeds); where the default is least likely to hold
+          cheap fidelities against the reference on several scenes, each seed of a scene flowing at
+          all of them from one packing settled once (paired seeds); where the default is least likely
+          to hold.  Several fidelities make a time-step front on every scene.
         type: object
         additionalProperties: false
-        required: [reference, fidelity, scenes]
+        required: [reference, fidelities, default, scenes]
         properties:
           reference: {type: string, description: "fidelity that defines zero difference (the paper's numerics)"}
-          fidelity: {type: string, description: "the fidelity under test (the project's default)"}
+          fidelities: {$ref: "#/$defs/names", description: "the fidelities under test, cheapest last"}
+          default: {type: string, description: "the one of `fidelities` the project's configs use by default"}
           scenes:
             description: "scenes whose lists hold one value each except `seed`; slope or slope+flat"
             type: array

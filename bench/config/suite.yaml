@@ -104,7 +104,7 @@ scenes:
     theta: [23]
     H_com: [0.5]
     width_d: [48]        # with h_d and the seeds, the pareto packings: settled once for both studies
-    seed: [1, 2, 3, 4]
+    seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]  # 4 seeds resolved +-1.6 %: 10 for the +-1 % aim
     outputs: {com_every_s: 0.02}
   ranks:
     description: "a wider layer for the MPI test"
@@ -148,9 +148,12 @@ bench:
     # Cost (analysis.dem.cost): ~40 CPU-min of flow; settling the 96 d packings at dt_factor 1 would
     # add ~2 CPU-h, so every packing is settled at the fidelity's step (same E: the same static
     # overlaps) and shared by both numerics: the pairing needs one packing, not the finest one.
+    # Every scene at three time steps (a front: dt_factor 10, 20, 40); a flow finished earlier from
+    # the same deck and packing is reused, so adding a fidelity runs only its own flows.
     validation:
       reference: paper
-      fidelity: dt40_hh
+      fidelities: [dt10_hh, dt20_hh, dt40_hh]
+      default: dt40_hh
       settle_with: dt40_hh
       scenes: [validation_repose, validation_thick, validation_flat]
       tolerance: 0.02     # aim: |paired difference| + 2 SE within 2 %

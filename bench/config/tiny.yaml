@@ -106,7 +106,8 @@ bench:
     pareto: {scene: pareto, reference: ref, fidelities: [dt10], default: dt10, tolerance: 0.05}
     validation:
       reference: ref
-      fidelity: dt20_hh
+      fidelities: [dt20_hh]
+      default: dt20_hh
       scenes: [val_slope, val_flat, val_wide]
       tolerance: 0.02
       resolution: 0.01

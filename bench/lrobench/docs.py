@@ -171,15 +171,20 @@ def _validation(files: dict) -> list[str]:
     summ = read_csv(_file(files, "validation", "validation.csv"))
     md = _file(files, "validation", "validation.md").read_text()
     s0 = summ[0]
+    fids = list(dict.fromkeys((s["fidelity"], num(s["dt_factor"]), s["pair_style"]) for s in summ))
+    scenes = list(dict.fromkeys(s["scene"] for s in summ))
+    named = ", ".join(f"`{f}` (dt_factor {dt:g}, `{ps}`)" for f, dt, ps in fids)
     out = [
         "## Validation of the default fidelity where it is hardest (`bench/results/validation.csv`, "
         "`validation_runs.csv`, `validation.md`)", "",
         ("Section 1 compares fidelities on one scene. " if "pareto" in files else "") +
-        f"Here one fidelity, `{s0['fidelity']}` (E = "
-        f"{num(s0['E']):.3g} Pa, dt_factor {num(s0['dt_factor']):g}, `{s0['pair_style']}`), is compared with the "
+        f"Here {named} (E = {num(s0['E']):.3g} Pa) "
+        f"{'are' if len(fids) > 1 else 'is'} compared with the "
         f"reference `{s0['reference']}` (dt_factor {num(s0['dt_factor_ref']):g}, `{s0['pair_style_ref']}`) on "
-        f"{len(summ)} scenes chosen where it is least likely to hold. Each seed of a scene flows at both "
-        f"fidelities from one packing settled with `{s0['settle_fidelity']}`, so r = (fidelity - reference) / "
+        f"{len(scenes)} scenes chosen where the default is least likely to hold"
+        + (": on each scene the fidelities make a time-step front" if len(fids) > 1 else "") +
+        ". Each seed of a scene flows at every "
+        f"fidelity from one packing settled with `{s0['settle_fidelity']}`, so r = (fidelity - reference) / "
         "reference of the scene's measure is paired seed by seed (mean over seeds ± standard error). Measure: "
         "on a slope, the time-mean v_COM over the run" + (" (as in section 1)" if "pareto" in files else "") +
         "; with a flat plane, the COM distance travelled until at rest. Aims: |r| + 2 SE within "
@@ -193,10 +198,10 @@ def _validation(files: dict) -> list[str]:
         unit = "m/s" if s["measure"].startswith("v_") else ("m" if s["measure"] == "distance" else "s")
         stop = ("slope then flat plane" if s["stages"] == "slope+flat" else
                 f"slope, T = {num(s['t_end']):.3g} s")
-        line = (f"* `{s['scene']}` (h = {num(s['h_d']):g} d, W = {num(s['width_d']):g} d, {num(s['theta']):g}°, "
-                f"{stop}, seeds {s['seeds']}): reference {_MEASURE[s['measure']]} {ref:.4g} ± {ref_se:.2g} {unit}; "
-                f"{_verdicts(s)}. As many independent seeds per fidelity would give SE = "
-                f"{100 * num(s['unpaired_r_se']):.2f} %.")
+        line = (f"* `{s['scene']}` at `{s['fidelity']}` (h = {num(s['h_d']):g} d, W = {num(s['width_d']):g} d, "
+                f"{num(s['theta']):g}°, {stop}, seeds {s['seeds']}): reference {_MEASURE[s['measure']]} "
+                f"{ref:.4g} ± {ref_se:.2g} {unit}; {_verdicts(s)}. As many independent seeds per fidelity would "
+                f"give SE = {100 * num(s['unpaired_r_se']):.2f} %.")
         m2, se2 = num(s["r2"]), num(s["r2_se"])
         if s["measure2"] == "v_end":
             line += (f" v_COM at the end of the run: paired Δ = {num(s['diff2']):+.4f} ± "

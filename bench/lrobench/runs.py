@@ -7,6 +7,7 @@ is hardly disturbed by other jobs sharing the cores.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import resource
 import shutil
@@ -71,26 +72,67 @@ def settle_packing(case: Case, folder, log=None) -> dict:
     return record
 
 
+# A finished flow keeps its record here, inside its raw folder, so that a study extended by
+# another fidelity reruns only the new flows (run_group).
+FLOW_RECORD = "flow.json"
+
+
+def file_sha256(path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def deck_path(out_dir) -> Path:
+    """The flow deck of the raw folder ``out_dir`` (beside it: LAMMPS runs inside the folder)."""
+    out_dir = Path(out_dir)
+    return out_dir.parent / f"{out_dir.name}.in.flow.lmp"
+
+
+def finished_flow(case: Case, packing_dir, out_dir) -> dict | None:
+    """The record of a finished flow of ``case`` in ``out_dir``, or None.
+
+    Reused only if the deck rendered now is byte-identical to the one that ran and the packing
+    it started from is the same file (SHA-256 of ``settled.restart``): same inputs, same run.
+    """
+    packing_dir, out_dir = Path(packing_dir), Path(out_dir)
+    record, deck = out_dir / FLOW_RECORD, deck_path(out_dir)
+    if not (record.is_file() and deck.is_file()):
+        return None
+    rec = json.loads(record.read_text())
+    fresh = deck.with_name(deck.name + ".check")
+    try:
+        simulate.render_flow(case, packing_dir / "layer.json", fresh)
+        same_deck = fresh.read_bytes() == deck.read_bytes()
+    finally:
+        fresh.unlink(missing_ok=True)
+    if not same_deck or rec.get("packing_sha256") != file_sha256(packing_dir / "settled.restart"):
+        return None
+    return rec
+
+
 def run_flow(case: Case, packing_dir, out_dir, ranks: int = 1, log=None) -> dict:
     """Render and run the flow deck of ``case`` from the settled packing in ``packing_dir``.
 
     The raw LAMMPS folder goes to ``out_dir`` (the project's ``run_flow``); returns the
-    run's record with its COM series (t [s], x_com [m], v_com [m/s], ke [J/kg], stage).
+    run's record with its COM series (t [s], x_com [m], v_com [m/s], ke [J/kg], stage),
+    also written to ``out_dir/flow.json``.
     """
     packing_dir, out_dir = Path(packing_dir), Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
-    deck = out_dir.parent / f"{out_dir.name}.in.flow.lmp"
+    deck = deck_path(out_dir)
     simulate.render_flow(case, packing_dir / "layer.json", deck)
     with Measured() as m:
         summary = simulate.run_flow(case, deck, packing_dir / "settled.restart", out_dir, ranks=ranks, log=log)
     com = read_ave_time(out_dir / "com.txt")
-    return {**numerics_record(case), "case": case.name, "scene": case.scene, "theta": case.theta,
-            "packing": case.packing, "stage": "flow", "date": now_utc(), "atoms": summary["atoms"],
-            "steps": summary["steps"], "sim_s": summary["steps"] * time_step(case.material, case.numerics),
-            "loop_s": summary["loop_s"], "cpu_s": m.cpu_s, "wall_s": m.wall_s,
-            "max_overlap_d": summary["max_overlap_d"], "lammps_version": summary["lammps_version"],
-            "ranks": summary["ranks"], "raw": str(out_dir),
-            "com": {k: com[k].tolist() for k in ("t", "x_com", "v_com", "ke", "stage")}}
+    record = {**numerics_record(case), "case": case.name, "scene": case.scene, "theta": case.theta,
+              "packing": case.packing, "stage": "flow", "date": now_utc(), "atoms": summary["atoms"],
+              "steps": summary["steps"], "sim_s": summary["steps"] * time_step(case.material, case.numerics),
+              "loop_s": summary["loop_s"], "cpu_s": m.cpu_s, "wall_s": m.wall_s,
+              "max_overlap_d": summary["max_overlap_d"], "lammps_version": summary["lammps_version"],
+              "ranks": summary["ranks"], "raw": str(out_dir),
+              "packing_sha256": file_sha256(packing_dir / "settled.restart"),
+              "com": {k: com[k].tolist() for k in ("t", "x_com", "v_com", "ke", "stage")}}
+    write_json(out_dir / FLOW_RECORD, record)
+    return record
 
 
 def settle(case: Case, restart, record, log) -> None:
@@ -106,6 +148,8 @@ def run_group(group, packing, record, log) -> None:
 
     ``packing`` is the group's ``settled.restart``; ``record`` receives the settle
     record and one record per flow (a failed run fails the step, naming the case).
+    A flow finished earlier from the same deck and packing is reused (:func:`finished_flow`):
+    adding a fidelity to a study runs only the new flows.  Its CPU is that of its own run.
     """
     packing_dir = Path(packing).parent
     settled = json.loads((packing_dir / "settle.json").read_text())
@@ -113,7 +157,13 @@ def run_group(group, packing, record, log) -> None:
     with open(log, "w") as stream:
         for case in group.flows:
             out = Path(group.run_dir(case))
-            if out.exists():  # left by an interrupted earlier attempt
+            done = finished_flow(case, packing_dir, out)
+            if done is not None:
+                print(f"{case.scene}/{case.fidelity}/{case.name}: finished earlier from the same deck and "
+                      f"packing, reused ({out})", file=stream, flush=True)
+                runs.append(done)
+                continue
+            if out.exists():  # left by an interrupted earlier attempt, or from other inputs
                 shutil.rmtree(out)
             runs.append(run_flow(case, packing_dir, out, log=stream))
     write_json(record, {"study": group.study, "settle": settled, "flows": runs})

@@ -98,7 +98,8 @@ class Suite:
     # ----- cases ---------------------------------------------------------------------
     def cases(self, scene: str, fidelity: str, **overrides) -> list[Case]:
         """Cases of ``scene`` run with ``fidelity`` (scene keys replaced by ``overrides``)."""
-        spec = {**copy.deepcopy(self.project["scenes"][scene]), **overrides, "fidelity": fidelity}
+        # every case at the fidelity the study names, whatever the scene maps per thickness
+        spec = {**copy.deepcopy(self.project["scenes"][scene]), **overrides, "fidelity": fidelity, "fidelity_by_h": {}}
         return cases_from_config({**self.project, "scenes": {scene: spec}})
 
     def _check_references(self) -> None:
@@ -108,8 +109,8 @@ class Suite:
             if "scene" in spec and spec["scene"] not in scenes:
                 raise ValueError(f"bench.studies.{name}.scene: '{spec['scene']}' is not a scene "
                                  f"(defined: {sorted(scenes)})")
-            named = list(spec.get("fidelities", [])) + [spec[k] for k in ("reference", "default", "fidelity",
-                                                                          "settle_with") if spec.get(k)]
+            named = list(spec.get("fidelities", [])) + [spec[k] for k in ("reference", "default", "settle_with")
+                                                                        if spec.get(k)]
             for fid in named:
                 if fid not in fids:
                     raise ValueError(f"bench.studies.{name}: fidelity '{fid}' is not defined under "
@@ -144,11 +145,14 @@ class Suite:
             if swept:
                 raise ValueError(f"{key}.scenes: scene '{name}' sweeps {', '.join(swept)}; the study pairs one "
                                  "case per seed, so every list of a validation scene but `seed` holds one value")
-        if spec["fidelity"] == spec["reference"]:
-            raise ValueError(f"{key}.fidelity: '{spec['fidelity']}' is the reference itself")
+        if spec["reference"] in spec["fidelities"]:
+            raise ValueError(f"{key}.fidelities: '{spec['reference']}' is the reference itself")
+        if spec["default"] not in spec["fidelities"]:
+            raise ValueError(f"{key}.default: '{spec['default']}' is not one of {key}.fidelities "
+                             f"({spec['fidelities']})")
         ref = fids[spec["reference"]]
-        for k in ("fidelity", "settle_with"):
-            fid = spec.get(k)
+        named = [(f"fidelities[{i}]", fid) for i, fid in enumerate(spec["fidelities"])]
+        for k, fid in named + [("settle_with", spec.get("settle_with"))]:
             if fid and fids[fid]["E"] != ref["E"]:
                 raise ValueError(f"{key}.{k}: '{fid}' has E = {fids[fid]['E']:g} Pa, the reference "
                                  f"'{spec['reference']}' {ref['E']:g} Pa: a shared packing needs one stiffness")
@@ -176,7 +180,7 @@ class Suite:
         elif study == "validation":
             # every scene's cases at the reference and the fidelity; scenes sharing a packing
             # (same h, width, seed) share one group, so the group record stays unique
-            scenes, fids = list(spec["scenes"]), [spec["reference"], spec["fidelity"]]
+            scenes, fids = list(spec["scenes"]), [spec["reference"], *spec["fidelities"]]
             settle_with = spec.get("settle_with") or spec["reference"]
         else:  # pair_style: the first fidelity settles, both flow from it
             scenes, settle_with, fids = [spec["scene"]], spec["fidelities"][0], list(spec["fidelities"])

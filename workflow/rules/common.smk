@@ -155,13 +155,15 @@ def grain_picture_path(case) -> str:
 
 
 def provenance_of(cases) -> str:
-    """Which config produced a figure, for its report caption (a params entry of the rule)."""
+    """Which config produced a figure, for its report caption (a params entry of the rule).
+    A scene whose thicknesses run at several fidelities (fidelity_by_h) names the cases of each."""
     cases = [c for c in cases if c is not None]
     parts = []
     for scene in dict.fromkeys(c.scene for c in cases):
         cs = [c for c in cases if c.scene == scene]
         fids = {c.fidelity: c.numerics for c in cs}
         fid = "; ".join(f"fidelity '{n}' (E = {num.get('E', 'default')} Pa, dt_factor {num.get('dt_factor', 'default')})"
+                        + (f" for [{', '.join(c.name for c in cs if c.fidelity == n)}]" if len(fids) > 1 else "")
                         for n, num in fids.items())
         parts.append(f"scene '{scene}' [{', '.join(c.name for c in cs)}], {fid}")
     return "; ".join(parts) or "no cases"

@@ -94,6 +94,17 @@ $defs:
     properties:
       description: {type: string}
       fidelity: {type: string, default: default}
+      fidelity_by_h:
+        description: >
+          a fidelity per settled thickness, e.g. {24: fine}: cases whose h_d equals a key (a
+          thickness [d] of the scene's h_d; 24, 24.0 and "24" are the same key) use that fidelity
+          (a name under fidelities) instead of fidelity, with their own packing under
+          results/packings/<that fidelity>/; the other thicknesses keep fidelity. Case names and
+          folders do not change. The keys are stored as canonical strings ("24", "22.5";
+          analysis.scenes.normalise_keys).
+        type: object
+        default: {}
+        additionalProperties: {type: string}
       stages:
         type: string
         enum: [slope, slope+flat]

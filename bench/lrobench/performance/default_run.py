@@ -35,6 +35,14 @@ def _bench_seconds(path: Path) -> float:
         return float(next(csvlib.DictReader(fh, delimiter="\t"))["s"])
 
 
+def _repo_path(path: Path) -> str:
+    """``path`` relative to the repository when inside it (tracked records hold no machine paths)."""
+    try:
+        return str(path.relative_to(ROOT))
+    except ValueError:
+        return path.name
+
+
 def default_run_json(configfile, cost_model, stability_map, json, cores: int, log) -> None:
     """Snakemake step: run the project workflow on ``configfile`` in a fresh folder and summarise it.
 
@@ -79,7 +87,7 @@ def timed_run(configfile, work, json, cores: int, log, extra_args=()) -> None:
         fractions.setdefault(case.slope_stop, []).append(run["steps"] / bound)
     settle_mean = sum(r["loop_s"] for r in layers) / max(1, len(layers))
     write_json(json, {
-        "date": now_utc(), "machine": machine(), "lammps": lammps_version(), "config": str(configfile),
+        "date": now_utc(), "machine": machine(), "lammps": lammps_version(), "config": _repo_path(config_path),
         "note": "wall_s covers only the jobs this invocation ran (results already present are not redone)",
         "cores": cores, "cases": len(runs), "packings": len(layers), "wall_s": wall, "lammps_loop_s": loop,
         "postprocess_s": post, "overhead": wall / (loop / cores) - 1, "postprocess_frac": post / loop,

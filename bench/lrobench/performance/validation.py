@@ -1,6 +1,6 @@
-"""Validation of one cheap fidelity against the reference on several scenes, paired seed by seed.
+"""Validation of cheap fidelities against the reference on several scenes, paired seed by seed.
 
-For every scene of the study and every seed, the reference and the fidelity flow from
+For every scene of the study and every seed, the reference and each fidelity flow from
 the *same* settled packing (settled once with ``settle_with``, by default the reference),
 so the relative difference of a measure M,
 
@@ -14,7 +14,8 @@ is paired: the seed-to-seed scatter of M largely cancels.  The measure depends o
   (exact, the run ends at rest); second measure the time to rest; also the distance run
   on the flat plane alone (``r_flat``).
 
-Per scene: mean of r_s over seeds ± standard error, *resolved* (|mean| > 2 SE),
+Per scene and fidelity (several fidelities of one scene are its time-step front):
+mean of r_s over seeds ± standard error, *resolved* (|mean| > 2 SE),
 *within tolerance* (|mean| + 2 SE <= tolerance), *resolution met* (SE <= resolution),
 the reference's mean, and the standard error that as many *independent* seeds per
 fidelity would give, sqrt(2) sd_ref / sqrt(n).  CPU is LAMMPS user + sys of each flow,
@@ -95,8 +96,8 @@ def pair(ref: dict, run: dict, stages: str) -> dict:
     return row
 
 
-def paired_rows(records: list[dict], reference: str, fidelity: str, scenes: dict[str, str]) -> list[dict]:
-    """One row per (scene, seed): the fidelity's flow against the reference's from the same packing.
+def paired_rows(records: list[dict], reference: str, fidelities: list[str], scenes: dict[str, str]) -> list[dict]:
+    """One row per (scene, fidelity, seed): the fidelity's flow against the reference's from the same packing.
 
     ``scenes`` maps each scene of the study to its ``stages`` ('slope' or 'slope+flat');
     a record may hold several scenes (they shared its packing).
@@ -111,32 +112,38 @@ def paired_rows(records: list[dict], reference: str, fidelity: str, scenes: dict
             if scene not in scenes:
                 raise ValueError(f"packing {settle['packing']}: scene '{scene}' is not a scene of the study "
                                  f"({sorted(scenes)})")
-            missing = sorted({reference, fidelity} - set(runs))
+            missing = sorted({reference, *fidelities} - set(runs))
             if missing:
                 raise ValueError(f"packing {settle['packing']}, scene {scene}: no run of {missing}")
-            ref, run = runs[reference], runs[fidelity]
-            rows.append({
-                "scene": scene, "stages": scenes[scene], "seed": ref["seed"], "packing": ref["packing"],
-                **{k: ref[k] for k in ("h_d", "width_d", "theta", "atoms", "E")},
-                "reference": reference, "fidelity": fidelity,
-                "dt_factor_ref": ref["dt_factor"], "dt_factor": run["dt_factor"],
-                "pair_style_ref": ref["pair_style"], "pair_style": run["pair_style"],
-                **pair(ref, run, scenes[scene]),
-                "cpu_s_ref": ref["cpu_s"], "cpu_s": run["cpu_s"], "cpu_ratio": ref["cpu_s"] / run["cpu_s"],
-                "steps_ref": ref["steps"], "steps": run["steps"],
-                "max_overlap_d_ref": ref["max_overlap_d"], "max_overlap_d": run["max_overlap_d"],
-                "settle_fidelity": settle["fidelity"], "settle_cpu_s": settle["cpu_s"],
-                "date": max(ref["date"], run["date"]), "machine": machine(), "lammps": ref["lammps_version"],
-            })
+            ref = runs[reference]
+            rows += [_row(scene, scenes[scene], settle, reference, fidelity, ref, runs[fidelity])
+                     for fidelity in fidelities]
     order = list(scenes)
-    return sorted(rows, key=lambda r: (order.index(r["scene"]), r["seed"]))
+    return sorted(rows, key=lambda r: (order.index(r["scene"]), fidelities.index(r["fidelity"]), r["seed"]))
+
+
+def _row(scene: str, stages: str, settle: dict, reference: str, fidelity: str, ref: dict, run: dict) -> dict:
+    """The row of one seed: ``run`` (at ``fidelity``) against ``ref`` from the packing of ``settle``."""
+    return {
+        "scene": scene, "stages": stages, "seed": ref["seed"], "packing": ref["packing"],
+        **{k: ref[k] for k in ("h_d", "width_d", "theta", "atoms", "E")},
+        "reference": reference, "fidelity": fidelity,
+        "dt_factor_ref": ref["dt_factor"], "dt_factor": run["dt_factor"],
+        "pair_style_ref": ref["pair_style"], "pair_style": run["pair_style"],
+        **pair(ref, run, stages),
+        "cpu_s_ref": ref["cpu_s"], "cpu_s": run["cpu_s"], "cpu_ratio": ref["cpu_s"] / run["cpu_s"],
+        "steps_ref": ref["steps"], "steps": run["steps"],
+        "max_overlap_d_ref": ref["max_overlap_d"], "max_overlap_d": run["max_overlap_d"],
+        "settle_fidelity": settle["fidelity"], "settle_cpu_s": settle["cpu_s"],
+        "date": max(ref["date"], run["date"]), "machine": machine(), "lammps": ref["lammps_version"],
+    }
 
 
 def summary_rows(rows: list[dict], tolerance: float, resolution: float) -> list[dict]:
-    """One row per scene: paired means over seeds ± SE, the verdicts, the unpaired SE, CPU."""
+    """One row per (scene, fidelity): paired means over seeds ± SE, the verdicts, the unpaired SE, CPU."""
     out = []
-    for scene in dict.fromkeys(r["scene"] for r in rows):
-        rs = [r for r in rows if r["scene"] == scene]
+    for scene, fidelity in dict.fromkeys((r["scene"], r["fidelity"]) for r in rows):
+        rs = [r for r in rows if (r["scene"], r["fidelity"]) == (scene, fidelity)]
         s = {k: rs[0][k] for k in ("scene", "stages", "h_d", "width_d", "theta", "reference", "fidelity", "E",
                                    "dt_factor_ref", "dt_factor", "pair_style_ref", "pair_style", "settle_fidelity",
                                    "measure", "measure2", "machine", "lammps")}
@@ -164,21 +171,26 @@ def _verdict(value) -> str:
     return "n/a (one seed)" if value is None else ("yes" if value else "no")
 
 
+def _fidelity_text(s: dict) -> str:
+    return f"`{s['fidelity']}` (dt_factor {s['dt_factor']:g}, {s['pair_style']})"
+
+
 def markdown(summary: list[dict]) -> str:
     """The summary as a Markdown table (validation.md), with a caption saying what was compared."""
     s0 = summary[0]
+    fidelities = ", ".join(dict.fromkeys(_fidelity_text(s) for s in summary))
     lines = [
-        f"`{s0['fidelity']}` (E = {s0['E']:.3g} Pa, dt_factor {s0['dt_factor']:g}, {s0['pair_style']}) against the "
+        f"{fidelities} (E = {s0['E']:.3g} Pa) against the "
         f"reference `{s0['reference']}` (dt_factor {s0['dt_factor_ref']:g}, {s0['pair_style_ref']}): each seed of a "
-        f"scene flows at both from one packing settled with `{s0['settle_fidelity']}`; r = (fidelity - reference) / "
-        "reference of the scene's measure, paired seed by seed, mean over seeds ± standard error; "
+        f"scene flows at every fidelity from one packing settled with `{s0['settle_fidelity']}`; r = (fidelity - "
+        "reference) / reference of the scene's measure, paired seed by seed, mean over seeds ± standard error; "
         f"machine: {s0['machine']}; LAMMPS {s0['lammps']}; measured up to {max(s['date'] for s in summary)}.",
         "",
-        "| scene | stages | h [d] | W [d] | θ [°] | seeds | measure | reference | paired r | unpaired SE of r | "
-        f"resolved | within {100 * s0['tolerance']:g} % | SE <= {100 * s0['resolution']:g} % | second measure | "
-        "paired difference (second) | flat-stage runout r | flow CPU reference [s] | flow CPU fidelity [s] | "
-        "less CPU | max overlap [d] |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| scene | stages | h [d] | W [d] | θ [°] | fidelity | dt_factor | seeds | measure | reference | paired r | "
+        f"unpaired SE of r | resolved | within {100 * s0['tolerance']:g} % | SE <= {100 * s0['resolution']:g} % | "
+        "second measure | paired difference (second) | flat-stage runout r | flow CPU reference [s] | "
+        "flow CPU fidelity [s] | less CPU | max overlap [d] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for s in summary:
         flat = pct(s["r_flat"], s["r_flat_se"]) if math.isfinite(s["r_flat"]) else ""
@@ -186,7 +198,8 @@ def markdown(summary: list[dict]) -> str:
         second = (f"Δ = {s['diff2']:+.4f} ± {s['diff2_se']:.4f} m/s" if s["measure2"] == "v_end"
                   else pct(s["r2"], s["r2_se"]))
         lines.append(
-            f"| {s['scene']} | {s['stages']} | {s['h_d']:g} | {s['width_d']:g} | {s['theta']:g} | {s['seeds']} | "
+            f"| {s['scene']} | {s['stages']} | {s['h_d']:g} | {s['width_d']:g} | {s['theta']:g} | {s['fidelity']} | "
+            f"{s['dt_factor']:g} | {s['seeds']} | "
             f"{MEASURES[s['measure']]} | {s['value_ref']:.4g} ± {s['value_ref_se']:.2g} | {pct(s['r'], s['r_se'])} | "
             f"{100 * s['unpaired_r_se']:.2f} % | {_verdict(s['resolved'])} | {_verdict(s['within_tolerance'])} | "
             f"{_verdict(s['resolution_met'])} | {MEASURES[s['measure2']]} | {second} | {flat} | "
@@ -199,14 +212,15 @@ def markdown(summary: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def validation_tables(records, runs_csv, csv, md, reference: str, fidelity: str, scenes: dict, tolerance: float,
-                      resolution: float, log=None) -> None:
+def validation_tables(records, runs_csv, csv, md, reference: str, fidelities: list[str], scenes: dict,
+                      tolerance: float, resolution: float, log=None) -> None:
     """Snakemake step: validation_runs.csv, validation.csv and validation.md from the group records.
 
-    ``scenes`` maps each scene of the study to its ``stages``.
+    ``scenes`` maps each scene of the study to its ``stages``; ``fidelities`` are compared with
+    ``reference`` on every scene.
     """
     recs = [json.loads(open(p).read()) for p in records]
-    rows = paired_rows(recs, reference, fidelity, scenes)
+    rows = paired_rows(recs, reference, list(fidelities), scenes)
     missing = sorted(set(scenes) - {r["scene"] for r in rows})
     if missing:
         raise ValueError(f"validation: no runs of scenes {missing}")
