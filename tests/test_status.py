@@ -141,7 +141,7 @@ def test_fake_results_tree_done_running_waiting(tmp_path):
     text = status.report(list(rows.values()))
     assert "s/h12_theta22" in text and "t = 4 s of at most 15 s (27 %)" in text and "~22 s left" in text
     assert "times left are upper bounds" in text
-    assert text.splitlines()[-1] == "2 done, 2 running, 0 interrupted, 2 waiting (of 6 LAMMPS runs)"
+    assert text.splitlines()[-1] == "2 done, 0 outdated, 2 running, 0 interrupted, 2 waiting (of 6 LAMMPS runs)"
 
 
 def test_a_silent_log_is_flagged_and_its_silence_taken_from_the_time_left(tmp_path):
@@ -160,7 +160,7 @@ def test_command_line(tmp_path, capsys):
     path.write_text(yaml.safe_dump(CONFIG))
     assert status.main([str(tmp_path / "results"), "--configfile", str(path)]) == 0
     out = capsys.readouterr().out
-    assert "s/h24_theta22" in out and "0 done, 0 running, 0 interrupted, 6 waiting" in out
+    assert "s/h24_theta22" in out and "0 done, 0 outdated, 0 running, 0 interrupted, 6 waiting" in out
     path.write_text("scenes: {s: {h_d: [-1], theta: [20]}}\n")
     assert status.main([str(tmp_path / "results"), "--configfile", str(path)]) == 2
     assert "scenes.s.h_d[0]" in capsys.readouterr().err
@@ -322,7 +322,7 @@ def test_a_silent_resumable_folder_is_interrupted_and_resumes_from_its_newest_wh
     line = status.describe(row)
     assert "interrupted (resumes from t = 2 s on the next run); log silent for 60 min" in line
     assert "last thermo line at t = 3.5 s" in line
-    assert status.report([row]).splitlines()[-1] == "0 done, 0 running, 1 interrupted, 0 waiting (of 1 LAMMPS runs)"
+    assert status.report([row]).splitlines()[-1] == "0 done, 0 outdated, 0 running, 1 interrupted, 0 waiting (of 1 LAMMPS runs)"
 
 
 def test_a_recent_log_is_running_and_no_checkpoint_means_starting_over(tmp_path):
@@ -384,3 +384,31 @@ def test_a_live_process_in_the_scratch_folder_is_running_whatever_the_log_age(tm
         sleeper.kill()
         sleeper.wait()
     assert status.flow_status(_case(), results).state == "interrupted"
+
+
+def test_a_finished_run_whose_config_changed_is_outdated_not_done(tmp_path):
+    """com.h5 records the run's parameters; a config that now asks for others reruns the case."""
+    import copy
+
+    import h5py
+
+    results = tmp_path / "results"
+    case = _case()
+    folder = results / case.scene / case.name
+    (folder / "lammps").mkdir(parents=True)
+    with h5py.File(folder / "com.h5", "w") as fh:
+        fh.attrs.update(case.attributes())
+    assert status.flow_status(case, results, cwds=[]).state == "done"
+    finer = copy.deepcopy(CONFIG)
+    finer["fidelities"]["fine"] = {"E": 1.31e9, "dt_factor": 5}
+    finer["scenes"]["s"]["fidelity_by_h"] = {12: "fine"}
+    (changed,) = [c for c in cases_from_config(validate_config(finer)) if c.name == case.name]
+    row = status.flow_status(changed, results, cwds=[])
+    assert row.state == "outdated"
+    assert row.changed == ["fidelity f -> fine", "dt_factor 10 -> 5"]
+    line = status.describe(row)
+    assert "outdated" in line and "fidelity f -> fine" in line
+    assert "1 outdated" in status.report([row])
+    # a run without com.h5 yet (being post-processed) is done
+    (folder / "com.h5").unlink()
+    assert status.flow_status(changed, results, cwds=[]).state == "done"

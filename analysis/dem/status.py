@@ -4,7 +4,8 @@
     make status
 
 A run is *done* when its output exists (``results/<scene>/<case>/lammps/``, or
-``results/packings/<fidelity>/<packing>/settled.restart``).  Otherwise its scratch
+``results/packings/<fidelity>/<packing>/settled.restart``), and *outdated* when it exists
+but the parameters its ``com.h5`` recorded differ from the config's (the workflow reruns it).  Otherwise its scratch
 folder (``.lammps.run-partial/``, ``.settled.restart.run-partial/``, see
 :func:`analysis.dem.launch.run_deck`) tells the rest; it outlives a killed run, so a
 folder with a ``log.lammps`` is not necessarily running:
@@ -41,6 +42,7 @@ an unchunked run.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import re
 import sys
@@ -56,7 +58,7 @@ DEFAULT_CONFIG = ROOT / "config" / "config.yaml"
 RECENT_LINES = 5  # thermo lines (wall-timed points) over which the rate is measured
 STALE_S = 300.0  # a log silent for longer than this (and 10 thermo intervals) belongs to a stopped run
 QUIET_LINES = 10  # ... and for longer than this many wall intervals between its recent thermo lines
-STATES = ("done", "running", "interrupted", "waiting")
+STATES = ("done", "outdated", "running", "interrupted", "waiting")
 STAGE_ENDS = {"slope_end", "flat_end", "steady", "settled"}  # LONGRUNOUT markers printed when a stage ends
 
 _LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps")
@@ -93,11 +95,12 @@ class Progress:
 class RunStatus:
     kind: str  # "settle" or "flow"
     label: str  # "packings/<fidelity>/<packing>" or "<scene>/<case>"
-    state: str  # "done", "running", "interrupted" or "waiting"
+    state: str  # "done", "outdated", "running", "interrupted" or "waiting"
     folder: Path | None = None  # the scratch folder of a running or interrupted run
     progress: Progress | None = None
     resume_s: float | None = None  # interrupted: simulated time of the checkpoint it resumes from
     pids: list[int] = field(default_factory=list)  # live processes working in the scratch folder
+    changed: list[str] = field(default_factory=list)  # outdated: "<key> <recorded> -> <configured>"
 
 
 # ----- the deck -----------------------------------------------------------------------
@@ -461,13 +464,40 @@ def packing_status(case: Case, results: Path, now: float | None = None,
     return RunStatus("settle", label, "waiting")
 
 
+def _same(recorded, configured) -> bool:
+    """A recorded HDF5 attribute equals the configured value (numbers to 1e-9, text exactly)."""
+    if isinstance(recorded, bytes):
+        recorded = recorded.decode()
+    try:
+        return math.isclose(float(recorded), float(configured), rel_tol=1e-9, abs_tol=0.0)
+    except (TypeError, ValueError):
+        return str(recorded) == str(configured)
+
+
+def changed_settings(case: Case, com_h5: Path) -> list[str]:
+    """The run parameters of ``case`` that differ from those its finished run recorded
+    (the attributes of its ``com.h5``), as ``"<key> <recorded> -> <configured>"``.
+
+    Empty when they agree or there is no ``com.h5`` yet; the workflow reruns such a case
+    (the same fields are its rules' rerun triggers), so it is *outdated*, not done."""
+    if not com_h5.exists():
+        return []
+    import h5py  # only here: the other states need no HDF5
+
+    with h5py.File(com_h5, "r") as fh:
+        recorded = dict(fh.attrs)
+    return [f"{key} {recorded[key]} -> {want}" for key, want in case.run_attributes().items()
+            if key in recorded and not _same(recorded[key], want)]
+
+
 def flow_status(case: Case, results: Path, now: float | None = None,
                 cwds: list[tuple[int, Path]] | None = None) -> RunStatus:
     """The flow run (slope [+ flat]) of ``case`` (``cwds``: :func:`process_cwds`, read if not given)."""
     folder = Path(results) / case.scene / case.name
     label = f"{case.scene}/{case.name}"
     if (folder / "lammps").is_dir():
-        return RunStatus("flow", label, "done")
+        changed = changed_settings(case, folder / "com.h5")
+        return RunStatus("flow", label, "outdated" if changed else "done", changed=changed)
     found = _scratch(folder, ".lammps.run-*", process_cwds() if cwds is None else cwds)
     if found is not None:
         return folder_status("flow", label, found[0], "in.flow.lmp", time.time() if now is None else now, found[1])
@@ -500,6 +530,8 @@ def describe(status: RunStatus) -> str:
     """One line: label, state and, for a running run, its progress and the time left; for an
     interrupted one, where the next run resumes."""
     text = f"{status.label:<40} {status.state:<11}"
+    if status.state == "outdated":
+        return text + f" (the config changed {'; '.join(status.changed)}: reruns on the next run)"
     p = status.progress
     if status.state == "interrupted":
         if status.resume_s is not None:
