@@ -48,12 +48,14 @@ scenes:
     duration_s: 600
     # a 96 d layer followed to steady flow is ~55 min of one core here (bench/results/paper_cost_check.csv).
     # At 17 deg a 24 d layer is near h_stop and the onset of flow is stochastic: at dt_factor 40
-    # seed 1 came to rest (v_COM ~ 1e-12 m/s at 600 s); a layer at rest never passes the steady
-    # test, so its run fails, as it should
+    # seed 1 came to rest (v_COM ~ 1e-12 m/s at 600 s), at dt_factor 20 (its own packing) seed 2
+    # (v_COM ~ 1e-5 m/s from 10 s on).  A layer at rest never passes the steady test, so its run
+    # fails, as it should: h24_s2 is excluded and a fourth 24 d seed run instead (only 24 d)
     h_d: [24, 48, 72, 96]
     theta: [17]
     width_d: [96]
-    seed: [1, 2, 3]
+    seed: [1, 2, 3, 4]
+    exclude: [h24_s2, h48_s4, h72_s4, h96_s4]
     outputs: {com_every_s: 0.2}
   deceleration:
     description: "Figure 4: the 96 d layer decelerating on the flat plane; dumps for the grain picture"

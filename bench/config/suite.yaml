@@ -80,7 +80,7 @@ scenes:
     h_d: [24]
     theta: [17]
     width_d: [96]
-    seed: [1, 2, 3]
+    seed: [1, 2, 3, 4, 5, 6]  # the onset near repose scatters: 6 seeds for the front
     outputs: {com_every_s: 0.05, overlap_checks: 4}
   validation_thick:
     description: "the largest thickness: 96 d on a 17 deg slope for 2 s"
