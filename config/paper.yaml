@@ -10,8 +10,10 @@
 #                                   # the same cases at the paper's own numerics (a cluster job)
 # Fidelity 'production' is the project's fast default (E as the paper, 40x its time
 # step, gran/hertz/history; bench/results/pareto.md); 'repose' halves its time step for the
-# 24 d layers near repose (17 deg), where the time-step front of bench/results/validation.md
-# resolves dt_factor 40 as slow (-36 +- 11 %) and does not resolve dt_factor 20 (+11 +- 9 %).
+# 24 d layers near repose (17 deg), a precaution: the time-step front of
+# bench/results/validation.md resolved dt_factor 40 as slow there with 3 seeds (-36 +- 11 %),
+# but not with 6 (-10 +- 23 %; dt_factor 20: +3 +- 21 %): near repose the onset of flow is
+# chaotic and no time step is resolved from the paper's numerics.  It adds ~1.6 % to the set's loop time.
 # config/exact_numerics.yaml redefines both as the paper's numerics (dt_factor 1, pair granular).
 material:
   d: 0.1
