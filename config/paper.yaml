@@ -52,7 +52,8 @@ scenes:
     # At 17 deg a 24 d layer is near h_stop and the onset of flow is stochastic: at dt_factor 40
     # seed 1 came to rest (v_COM ~ 1e-12 m/s at 600 s), at dt_factor 20 (its own packing) seed 2
     # (v_COM ~ 1e-5 m/s from 10 s on).  A layer at rest never passes the steady test, so its run
-    # fails, as it should: h24_s2 is excluded and a fourth 24 d seed run instead (only 24 d)
+    # fails, as it should (now after one window at rest, lammps_inputs/README.md): h24_s2 is
+    # excluded and a fourth 24 d seed run instead (only 24 d)
     h_d: [24, 48, 72, 96]
     theta: [17]
     width_d: [96]

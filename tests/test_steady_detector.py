@@ -129,3 +129,36 @@ def test_trend_hidden_in_the_noise_is_caught_by_the_drift_bound(tmp_path):
     assert not any(s["steady"] for s in states)
     proc, info = _run(tmp_path, values)
     assert proc.returncode == 5 and any("not steady after" in e for e in info["errors"])
+
+
+def test_a_layer_at_rest_fails_after_one_window_not_at_its_bound(tmp_path):
+    """A layer that does not flow (near h_stop) never becomes steady: once a full window of block
+    means of v_COM has a root mean square below v_stop, the run fails naming the cause."""
+    case = _case(duration_s=40)
+    v_rest = 0.2 * case.v_stop  # m/s: creeping far below the flat stage's rest threshold
+    values = decks.steady_check_values(case, _v_lammps(v_rest, 0.0).replace("+0.04*", "+0.0004*")
+                                       .replace("+0.03*", "+0.0003*").replace("+0.025*", "+0.00025*")
+                                       .replace("+0.02*", "+0.0002*"))
+    proc, info = _run(tmp_path, values)
+    assert proc.returncode == 5
+    line = next(e for e in info["errors"] if "at rest on the slope" in e)
+    t_stop = float(re.search(r"at t = ([0-9.e+-]+) s", line).group(1))
+    # at the first full window, far before the 40 s bound
+    assert t_stop == pytest.approx(values["steady_window"] * values["dt"], rel=1e-6)
+    assert t_stop < 0.5 * case.duration_s
+    assert not any("not steady after" in e for e in info["errors"])
+    rms = float(re.search(r"block means of v_COM ([0-9.e+-]+) m/s", line).group(1))
+    assert rms == pytest.approx(v_rest, rel=0.05)
+
+
+def test_a_slow_layer_above_v_stop_is_not_taken_for_one_at_rest(tmp_path):
+    """Flowing at 3 v_stop with the noise of the other tests scaled to it: steady, not at rest."""
+    case = _case()
+    v_slow = 3 * case.v_stop
+    scaled = _v_lammps(v_slow, 0.0)
+    for a, _, _ in NOISE:
+        scaled = scaled.replace(f"+{a}*", f"+{a * v_slow / 2.0}*")
+    values = decks.steady_check_values(case, scaled)
+    proc, info = _run(tmp_path, values)
+    assert proc.returncode == 0, info["errors"]
+    assert marker(info, "steady")["v_mean"] == pytest.approx(v_slow, rel=0.05)

@@ -10,6 +10,8 @@ rule render_flow:
         layer=lambda wc: f"{packing_dir(case_of(wc))}/layer.json",
         template=TEMPLATES / "in.flow.lmp",
         contact=TEMPLATES / "contact.lmp",
+        # the partials in.flow.lmp includes: a change to the steady stop or the checkpoints re-renders
+        partials=[TEMPLATES / "steady.lmp", TEMPLATES / "checkpoint.lmp"],
         code=RENDER_CODE,
     output:
         deck="results/{scene}/{case}/in.flow.lmp",

@@ -11,6 +11,7 @@ rule initial_packing:
     input:
         template=TEMPLATES / "in.settle.lmp",
         contact=TEMPLATES / "contact.lmp",
+        partials=TEMPLATES / "checkpoint.lmp",  # imported by in.settle.lmp
         code=RENDER_CODE,
     params:
         case=packing_of,
