@@ -87,11 +87,12 @@ def deck_path(out_dir) -> Path:
     return out_dir.parent / f"{out_dir.name}.in.flow.lmp"
 
 
-def finished_flow(case: Case, packing_dir, out_dir) -> dict | None:
+def finished_flow(case: Case, packing_dir, out_dir, packing_sha256: str | None = None) -> dict | None:
     """The record of a finished flow of ``case`` in ``out_dir``, or None.
 
     Reused only if the deck rendered now is byte-identical to the one that ran and the packing
-    it started from is the same file (SHA-256 of ``settled.restart``): same inputs, same run.
+    it started from is the same file (SHA-256 of ``settled.restart``, ``packing_sha256`` if the
+    caller has it): same inputs, same run.
     """
     packing_dir, out_dir = Path(packing_dir), Path(out_dir)
     record, deck = out_dir / FLOW_RECORD, deck_path(out_dir)
@@ -104,17 +105,19 @@ def finished_flow(case: Case, packing_dir, out_dir) -> dict | None:
         same_deck = fresh.read_bytes() == deck.read_bytes()
     finally:
         fresh.unlink(missing_ok=True)
-    if not same_deck or rec.get("packing_sha256") != file_sha256(packing_dir / "settled.restart"):
+    if packing_sha256 is None:
+        packing_sha256 = file_sha256(packing_dir / "settled.restart")
+    if not same_deck or rec.get("packing_sha256") != packing_sha256:
         return None
     return rec
 
 
-def run_flow(case: Case, packing_dir, out_dir, ranks: int = 1, log=None) -> dict:
+def run_flow(case: Case, packing_dir, out_dir, ranks: int = 1, log=None, packing_sha256: str | None = None) -> dict:
     """Render and run the flow deck of ``case`` from the settled packing in ``packing_dir``.
 
     The raw LAMMPS folder goes to ``out_dir`` (the project's ``run_flow``); returns the
     run's record with its COM series (t [s], x_com [m], v_com [m/s], ke [J/kg], stage),
-    also written to ``out_dir/flow.json``.
+    also written to ``out_dir/flow.json`` with ``packing_sha256`` (hashed here if not given).
     """
     packing_dir, out_dir = Path(packing_dir), Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
@@ -129,7 +132,7 @@ def run_flow(case: Case, packing_dir, out_dir, ranks: int = 1, log=None) -> dict
               "loop_s": summary["loop_s"], "cpu_s": m.cpu_s, "wall_s": m.wall_s,
               "max_overlap_d": summary["max_overlap_d"], "lammps_version": summary["lammps_version"],
               "ranks": summary["ranks"], "raw": str(out_dir),
-              "packing_sha256": file_sha256(packing_dir / "settled.restart"),
+              "packing_sha256": packing_sha256 or file_sha256(packing_dir / "settled.restart"),
               "com": {k: com[k].tolist() for k in ("t", "x_com", "v_com", "ke", "stage")}}
     write_json(out_dir / FLOW_RECORD, record)
     return record
@@ -153,11 +156,12 @@ def run_group(group, packing, record, log) -> None:
     """
     packing_dir = Path(packing).parent
     settled = json.loads((packing_dir / "settle.json").read_text())
+    packing_sha = file_sha256(packing)  # one packing for every flow of the group
     runs = []
     with open(log, "w") as stream:
         for case in group.flows:
             out = Path(group.run_dir(case))
-            done = finished_flow(case, packing_dir, out)
+            done = finished_flow(case, packing_dir, out, packing_sha)
             if done is not None:
                 print(f"{case.scene}/{case.fidelity}/{case.name}: finished earlier from the same deck and "
                       f"packing, reused ({out})", file=stream, flush=True)
@@ -165,5 +169,5 @@ def run_group(group, packing, record, log) -> None:
                 continue
             if out.exists():  # left by an interrupted earlier attempt, or from other inputs
                 shutil.rmtree(out)
-            runs.append(run_flow(case, packing_dir, out, log=stream))
+            runs.append(run_flow(case, packing_dir, out, log=stream, packing_sha256=packing_sha))
     write_json(record, {"study": group.study, "settle": settled, "flows": runs})

@@ -35,7 +35,7 @@ if "validation" in STUDIES:
             md="results/validation.md",
         params:
             step="lrobench.performance.validation:validation_tables",
-            kwargs={**{k: STUDIES["validation"][k] for k in ("reference", "fidelities", "tolerance", "resolution")},
+            kwargs={**{k: STUDIES["validation"][k] for k in ("reference", "fidelities", "default", "tolerance", "resolution")},
                     # the measure of a scene depends on its stages (slope: v_COM; slope+flat: distance to rest)
                     "scenes": {s: SUITE.project["scenes"][s]["stages"] for s in STUDIES["validation"]["scenes"]}},
         log:

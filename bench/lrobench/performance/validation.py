@@ -171,14 +171,16 @@ def _verdict(value) -> str:
     return "n/a (one seed)" if value is None else ("yes" if value else "no")
 
 
-def _fidelity_text(s: dict) -> str:
-    return f"`{s['fidelity']}` (dt_factor {s['dt_factor']:g}, {s['pair_style']})"
+def _fidelity_text(s: dict, default: str | None) -> str:
+    mark = ", the default" if s["fidelity"] == default else ""
+    return f"`{s['fidelity']}` (dt_factor {s['dt_factor']:g}, {s['pair_style']}{mark})"
 
 
-def markdown(summary: list[dict]) -> str:
-    """The summary as a Markdown table (validation.md), with a caption saying what was compared."""
+def markdown(summary: list[dict], default: str | None = None) -> str:
+    """The summary as a Markdown table (validation.md), with a caption saying what was compared
+    (``default``: the fidelity the project's configs use, marked in the caption and the table)."""
     s0 = summary[0]
-    fidelities = ", ".join(dict.fromkeys(_fidelity_text(s) for s in summary))
+    fidelities = ", ".join(dict.fromkeys(_fidelity_text(s, default) for s in summary))
     lines = [
         f"{fidelities} (E = {s0['E']:.3g} Pa) against the "
         f"reference `{s0['reference']}` (dt_factor {s0['dt_factor_ref']:g}, {s0['pair_style_ref']}): each seed of a "
@@ -198,7 +200,8 @@ def markdown(summary: list[dict]) -> str:
         second = (f"Δ = {s['diff2']:+.4f} ± {s['diff2_se']:.4f} m/s" if s["measure2"] == "v_end"
                   else pct(s["r2"], s["r2_se"]))
         lines.append(
-            f"| {s['scene']} | {s['stages']} | {s['h_d']:g} | {s['width_d']:g} | {s['theta']:g} | {s['fidelity']} | "
+            f"| {s['scene']} | {s['stages']} | {s['h_d']:g} | {s['width_d']:g} | {s['theta']:g} | {s['fidelity']}"
+            f"{' (default)' if s['fidelity'] == default else ''} | "
             f"{s['dt_factor']:g} | {s['seeds']} | "
             f"{MEASURES[s['measure']]} | {s['value_ref']:.4g} ± {s['value_ref_se']:.2g} | {pct(s['r'], s['r_se'])} | "
             f"{100 * s['unpaired_r_se']:.2f} % | {_verdict(s['resolved'])} | {_verdict(s['within_tolerance'])} | "
@@ -213,11 +216,11 @@ def markdown(summary: list[dict]) -> str:
 
 
 def validation_tables(records, runs_csv, csv, md, reference: str, fidelities: list[str], scenes: dict,
-                      tolerance: float, resolution: float, log=None) -> None:
+                      tolerance: float, resolution: float, default: str | None = None, log=None) -> None:
     """Snakemake step: validation_runs.csv, validation.csv and validation.md from the group records.
 
     ``scenes`` maps each scene of the study to its ``stages``; ``fidelities`` are compared with
-    ``reference`` on every scene.
+    ``reference`` on every scene; ``default`` (one of them) is marked in validation.md.
     """
     recs = [json.loads(open(p).read()) for p in records]
     rows = paired_rows(recs, reference, list(fidelities), scenes)
@@ -227,4 +230,4 @@ def validation_tables(records, runs_csv, csv, md, reference: str, fidelities: li
     write_csv(runs_csv, rows, RUN_COLUMNS)
     summary = summary_rows(rows, tolerance, resolution)
     write_csv(csv, summary, COLUMNS)
-    write_text(md, markdown(summary))
+    write_text(md, markdown(summary, default))
