@@ -83,7 +83,8 @@ def test_group_points_pool_seeds_with_the_larger_error():
         assert r["I_mean_sem"] == pytest.approx(x.std(ddof=1) / math.sqrt(3))
         prop = math.sqrt(sum(c.I_err**2 for c in g)) / 3
         assert r["I_mean_sigma"] == pytest.approx(max(r["I_mean_sem"], prop))
-        assert r["I_mean_resolved"] == pytest.approx(2 * r["I_mean_sem"])
+        # Student-t with n - 1 = 2 degrees of freedom (4.303), not 2 sem
+        assert r["I_mean_resolved"] == pytest.approx(4.302652729911275 * r["I_mean_sem"])
 
 
 def test_one_seed_gives_nan_sem_not_zero():

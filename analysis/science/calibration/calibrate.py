@@ -113,7 +113,8 @@ GROUP_KEYS = (("I_mean", "I_err"), ("nu_mean", "nu_err"), ("v_com_final", "v_com
 
 
 def group_rows(cases: list[SteadyCase], in_fit) -> list[dict]:
-    """One row per ensemble group (seeds pooled): mean, sem (NaN for one seed), fit sigma, resolved = 2 sem."""
+    """One row per ensemble group (seeds pooled): mean, sem (NaN for one seed), fit sigma, resolved = the 95 %
+    Student-t half-width t_{n-1} sem (``ensemble.t_halfwidth``; NaN for one seed)."""
     flag = {id(c): bool(f) for c, f in zip(cases, in_fit)}
     rows = []
     for g in ensemble.group(cases, attrs_of=lambda c: c.attrs):
@@ -123,7 +124,7 @@ def group_rows(cases: list[SteadyCase], in_fit) -> list[dict]:
         for key, err in GROUP_KEYS:
             m, s, sig = _group_stats(g, key, err)
             r[f"{key}_mean"], r[f"{key}_sem"], r[f"{key}_sigma"] = m, s, sig
-            r[f"{key}_resolved"] = 2 * s if math.isfinite(s) else float("nan")
+            r[f"{key}_resolved"] = ensemble.t_halfwidth(s, len(g))
         rows.append(r)
     return rows
 

@@ -14,7 +14,8 @@ CHECK_NOTES = [
     "Calibration check: steady v_COM of every steady flow, DEM against the calibrated models.",
     "DEM: v_com_dem_mean ± v_com_dem_sem = mean ± standard error over seeds of each seed's mean v_COM over its "
     "steady window (sem = NaN with one seed: not resolved); v_com_dem_time_sem = block standard error within "
-    "the window (5 blocks), combined over seeds; resolved = 2 sem over seeds.",
+    "the window (5 blocks), combined over seeds; resolved = t sem over seeds (Student-t, 95 %, n − 1 "
+    "degrees of freedom: ``ensemble.t_halfwidth``).",
     "Models: theory.steady_com_velocity(h_flow, d, theta) with h_flow = h nu_settled / nu_flow; *_sd = "
     "1-sigma band from the full parameter covariance (linearised); err_* = v_model / v_DEM - 1 (signed).",
     "paper = mu(I), no slip (the default model); slip = mu(I) + Navier slip, one constant slip length ℓ fitted "
@@ -60,7 +61,7 @@ def calibration_check(cal: Calibration, cases: list[SteadyCase], in_fit=None, ai
         r = {"scene": gr["scene"], "group": gr["group"], "h_d": c0.h_d, "theta": c0.theta, "in_fit": gr["in_fit"],
              "n_seeds": v["n"], "h_flow_d": hf_d, "v_com_dem_mean": v["mean"],
              "v_com_dem_sem": v["sem"], "v_com_dem_time_sem": tsem,
-             "v_com_dem_resolved": 2 * v["sem"] if math.isfinite(v["sem"]) else float("nan"),
+             "v_com_dem_resolved": ensemble.t_halfwidth(v["sem"], v["n"]),
              "u_first_over_vcom": gr["u_first_over_vcom_mean"], "u_app_over_vcom": gr["u_app_over_vcom_mean"],
              "u_slip_over_vcom_constant_ell": 5 * lam / (2 + 5 * lam),
              "u_slip_over_vcom_proportional": slip_share(lam_p)}

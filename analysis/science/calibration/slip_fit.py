@@ -123,7 +123,7 @@ def constant_slip_test(fit: dict, theta, h_d, quantity="slip length", unit="d") 
     u_ = f"{unit} " if unit else ""
     trend = [f"{name} {v:+.3g} ± {e:.2g} {u_}per {per}" for name, v, e, per in
              (("vs θ:", st, st_err, "degree"), ("vs h:", sh, sh_err, "d of thickness"))
-             if math.isfinite(v) and math.isfinite(e) and abs(v) > 2 * e]
+             if math.isfinite(v) and math.isfinite(e) and abs(v) > ensemble.t_quantile(sg.size - 2) * e]
     if not math.isfinite(p):
         verdict = "per-flow errors unknown (one seed, averaged profiles): constancy not tested"
         constant = None
