@@ -4,7 +4,7 @@ description: >
   otherwise (_d = in mean grain diameters, _s = seconds, theta in degrees).
 type: object
 additionalProperties: false
-anyOf: [{required: [scenes]}, {required: [collapse]}, {required: [shear]}]  # incline scenes, column collapses, plane shear, or any mix
+anyOf: [{required: [scenes]}, {required: [collapse]}, {required: [shear]}, {required: [threshold]}]  # incline scenes, column collapses, plane shear, or any mix
 properties:
   material:
     description: Grain material and contact law (paper, section 2.1 and Eq. 2).
@@ -48,6 +48,13 @@ properties:
     type: object
     minProperties: 1
     additionalProperties: {$ref: "#/$defs/shear_scene"}
+  threshold:
+    description: >
+      Flow-threshold scenes (analysis.scenes.ThresholdCase, docs/threshold.md): periodic incline layers
+      tilted from rest (protocol start, h_start) or brought from a steeper flow (protocol stop, h_stop).
+    type: object
+    minProperties: 1
+    additionalProperties: {$ref: "#/$defs/threshold_scene"}
   ranks:
     description: MPI ranks per LAMMPS run (resources.tasks).
     type: integer
@@ -257,3 +264,47 @@ $defs:
                        description: "largest |dL_y/dt|/L_y of the servo [1/s]"}
       profile_bins: {type: integer, minimum: 4, default: 10,
                      description: "bins of the velocity profile across the cell"}
+  threshold_scene:
+    type: object
+    additionalProperties: false
+    required: [protocol, grid]
+    properties:
+      description: {type: string}
+      fidelity: {type: string, default: default}
+      protocol:
+        type: string
+        enum: [start, stop]
+        description: "start: a layer at rest tilted to theta (h_start); stop: a layer flowing at theta_prep set to theta (h_stop)"
+      grid:
+        description: "the angles and, for each, its thicknesses"
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [theta, h_d]
+          properties:
+            theta: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 60, description: "angle of the test [deg]"}
+            h_d: {type: array, minItems: 1, items: {type: number, minimum: 2, maximum: 200},
+                  description: "nominal thicknesses [d]"}
+      seed: {type: array, minItems: 1, items: {type: integer, minimum: 0}, default: [1, 2, 3, 4, 5]}
+      width_d: {type: number, exclusiveMinimum: 0, default: 48, description: "periodic width [d]"}
+      theta_prep: {type: [number, "null"], exclusiveMinimum: 0, exclusiveMaximum: 60, default: null,
+                   description: "stop only: angle of the preparation flow [deg], steeper than every theta"}
+      prep_tau: {type: number, exclusiveMinimum: 0, default: 30.0,
+                 description: "stop only: duration of the preparation flow [sqrt(h/g)]"}
+      t_max_tau: {type: number, exclusiveMinimum: 0, default: 200.0,
+                  description: "upper bound of the test at theta [sqrt(h/g)]; the outcome is decided by then"}
+      v_flow_gd: {type: number, exclusiveMinimum: 0, default: 0.1,
+                  description: "flowing: v_COM above v_flow_gd sqrt(g d)"}
+      v_stop_gd: {type: number, exclusiveMinimum: 0, default: 0.005,
+                  description: "stopped: root mean square of v_COM over the window below v_stop_gd sqrt(g d) (0.005 m/s at d = 0.1 m: the incline's v_stop)"}
+      window_tau: {type: number, exclusiveMinimum: 0, default: 5.0,
+                   description: "stop only: the window of the at-rest test [sqrt(h/g)]"}
+      outputs:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          series_every_s: {type: number, exclusiveMinimum: 0, default: 0.05, description: "v_COM series interval [s]"}
+          overlap_checks: {type: integer, minimum: 1, default: 10, description: "overlap snapshots over the run"}
