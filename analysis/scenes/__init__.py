@@ -31,4 +31,5 @@ from analysis.scenes.incline import _fmt  # noqa: F401  (path-safe numbers, used
 from analysis.scenes.collapse import *  # noqa: F401,F403
 from analysis.scenes.shear import *  # noqa: F401,F403
 from analysis.scenes.threshold import *  # noqa: F401,F403
+from analysis.scenes.slide import *  # noqa: F401,F403
 from analysis.scenes.config import *  # noqa: F401,F403

@@ -10,6 +10,7 @@ from analysis.scenes.errors import ConfigError
 from analysis.scenes.incline import cases_from_config
 from analysis.scenes.schema import _describe, _Loader, _validator, coerce_numbers, normalise_keys
 from analysis.scenes.shear import shear_cases_from_config
+from analysis.scenes.slide import slide_cases_from_config
 from analysis.scenes.threshold import threshold_cases_from_config
 
 
@@ -63,4 +64,5 @@ def check_config(config: dict) -> dict:
     collapse_cases_from_config(config)  # the column-collapse scenes (config key collapse)
     shear_cases_from_config(config)  # the plane-shear scenes (config key shear)
     threshold_cases_from_config(config)  # the flow-threshold scenes (config key threshold)
+    slide_cases_from_config(config)  # the finite-slide scenes (config key slide)
     return config

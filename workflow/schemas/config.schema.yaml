@@ -4,7 +4,7 @@ description: >
   otherwise (_d = in mean grain diameters, _s = seconds, theta in degrees).
 type: object
 additionalProperties: false
-anyOf: [{required: [scenes]}, {required: [collapse]}, {required: [shear]}, {required: [threshold]}]  # incline scenes, column collapses, plane shear, or any mix
+anyOf: [{required: [scenes]}, {required: [collapse]}, {required: [shear]}, {required: [threshold]}, {required: [slide]}]  # incline scenes, column collapses, plane shear, or any mix
 properties:
   material:
     description: Grain material and contact law (paper, section 2.1 and Eq. 2).
@@ -55,6 +55,13 @@ properties:
     type: object
     minProperties: 1
     additionalProperties: {$ref: "#/$defs/threshold_scene"}
+  slide:
+    description: >
+      Finite-slide scenes (analysis.scenes.SlideCase, docs/slide.md): a layer covering a glued slope of
+      height H_d and angle theta released into a flat valley, run until at rest.
+    type: object
+    minProperties: 1
+    additionalProperties: {$ref: "#/$defs/slide_scene"}
   ranks:
     description: MPI ranks per LAMMPS run (resources.tasks).
     type: integer
@@ -308,3 +315,42 @@ $defs:
         properties:
           series_every_s: {type: number, exclusiveMinimum: 0, default: 0.05, description: "v_COM series interval [s]"}
           overlap_checks: {type: integer, minimum: 1, default: 10, description: "overlap snapshots over the run"}
+  slide_scene:
+    type: object
+    additionalProperties: false
+    required: [H_d, theta]
+    properties:
+      description: {type: string}
+      fidelity: {type: string, default: default}
+      H_d:
+        description: "slope heights H [d] (top of the slope above the valley floor)"
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0, maximum: 2000}
+      theta:
+        description: "slope angles [deg]"
+        type: array
+        minItems: 1
+        items: {type: number}
+      seed: {type: array, minItems: 1, items: {type: integer, minimum: 0}, default: [1]}
+      thickness_ratio: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.2,
+                        description: "layer thickness normal to the slope / H (fixed geometry: H / A^(1/2) fixed)"}
+      valley_length_d: {type: [number, "null"], exclusiveMinimum: 0, default: null,
+                        description: "glued valley floor from the foot of the slope to the end wall [d]; null = 6 H + (A / tan 5 deg)^(1/2) + 30 d"}
+      slide_max_s: {type: number, exclusiveMinimum: 0, default: 60.0,
+                    description: "upper bound of the slide [s]; not at rest by then = the rule fails"}
+      rest_min_tau: {type: number, minimum: 0, default: 3.0,
+                     description: "rest is tested only after rest_min_tau * sqrt(H/g) [s]"}
+      ke_rest_gd: {type: number, exclusiveMinimum: 0, default: 1.0e-6,
+                   description: "at rest: kinetic energy per unit mass below ke_rest_gd * g * d"}
+      outputs:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          series_every_s: {type: number, exclusiveMinimum: 0, default: 0.02,
+                           description: "COM and toe series interval [s]"}
+          dumps_every_s: {type: [number, "null"], exclusiveMinimum: 0, default: null,
+                          description: "per-atom dump interval during the slide [s]; null = none"}
+          overlap_checks: {type: integer, minimum: 1, default: 10,
+                           description: "overlap snapshots over the first 8 sqrt(H/g) of the slide (then at the same interval)"}
