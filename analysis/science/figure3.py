@@ -122,6 +122,7 @@ def figure3(cases, rh, n_full=compare.FULL_MODES, slip=None, n_band=160, extra=N
     extra = {k: as_model(m) for k, m in (extra or {}).items() if m is not None}
     fig, ax = plt.subplots(figsize=(6.6, 4.8))
     rows = []
+    collapse = []  # (t/T, v/v_inf, colour) of each group's DEM mean: the inset
     groups = ensemble.group(cases)
     groups.sort(key=lambda g: float(g[0][1]["h"]))
     colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(len(groups), 1)))
@@ -134,6 +135,7 @@ def figure3(cases, rh, n_full=compare.FULL_MODES, slip=None, n_band=160, extra=N
         r0 = res[0]
         lab = f"h = {r0['h_d']:g} d (h_flow = {r0['h_flow']:.2f} m), {len(g)} seed{'s' if len(g) > 1 else ''}: DEM"
         _dem_curve(ax, ens, c, lab)
+        collapse.append(collapse_curve(ens, r0, c))
         ga = group_attrs([a for _, a in g])
         mh, dd = mass_thickness(ga), float(ga["d"])
         tg = np.linspace(0.0, ens["t"][-1], n_band)
@@ -164,6 +166,7 @@ def figure3(cases, rh, n_full=compare.FULL_MODES, slip=None, n_band=160, extra=N
             for mult in (1, 3):
                 if mult * r0["T"] <= ens["t"][-1]:
                     ax.axvline(mult * r0["T"], color=c, lw=0.5, alpha=0.5)
+    _collapse_inset(ax, collapse)
     thetas = sorted({float(a["theta"]) for _, a in cases})
     ax.set_xlabel("t [s]   (thin lines: T and 3T of the paper's law, the error windows)")
     ax.set_ylabel(r"$v_{COM}$ [m/s]")
@@ -176,6 +179,41 @@ def figure3(cases, rh, n_full=compare.FULL_MODES, slip=None, n_band=160, extra=N
     _footer(fig, provenance([a for _, a in cases]) + "; DEM: mean over seeds, dark band ± sem, light band seed "
             "range; theory bands: 1σ of the calibrated covariance", [paper, slipm] + others)
     return fig, compare.error_table(rows)
+
+
+def collapse_curve(ens, row, color):
+    """(t/T, v/v_inf, colour, law) of one group's DEM mean curve, scaled by the model's own T and v_inf:
+    the slip law's (``T_slip``, ``v_inf_slip``) when it has them, else the paper's law's (``T``,
+    ``v_inf``); None when neither is finite (no flow in the theory)."""
+    for T_key, v_key, law in (("T_slip", "v_inf_slip", "slip law"), ("T", "v_inf", "paper's law")):
+        T, v_inf = float(row.get(T_key, float("nan"))), float(row.get(v_key, float("nan")))
+        if math.isfinite(T) and T > 0 and math.isfinite(v_inf) and v_inf > 0:
+            return np.asarray(ens["t"], float) / T, np.asarray(ens["mean"], float) / v_inf, color, law
+    return None
+
+
+def _collapse_inset(ax, curves) -> None:
+    """Inset (upper left) of v/v_inf against t/T: every thickness on one curve if the scaling holds,
+    beside Eq. 11's 1 - exp(-t/T)."""
+    curves = [c for c in curves if c is not None]
+    if not curves:
+        return
+    ins = ax.inset_axes([0.07, 0.56, 0.36, 0.38])
+    x_end = min(8.0, max(float(c[0][-1]) for c in curves))
+    for x, y, color, _law in curves:
+        keep = x <= x_end
+        ins.plot(x[keep], y[keep], "-", color=color, lw=1.0)
+    xs = np.linspace(0.0, x_end, 200)
+    ins.plot(xs, 1.0 - np.exp(-xs), "--", color="k", lw=1.0, label=r"Eq. 11: $1-e^{-t/T}$")
+    laws = sorted({c[3] for c in curves})
+    ins.set_xlabel(r"$t/T$", fontsize=7, labelpad=1)
+    ins.set_ylabel(r"$v_{COM}/v_\infty$", fontsize=7, labelpad=1)
+    ins.set_title("DEM means scaled by the " + " / ".join(laws) + r"'s $T$, $v_\infty$", fontsize=6.5)
+    ins.tick_params(labelsize=6, pad=1)
+    ins.set_xlim(0.0, x_end)
+    ins.set_ylim(0.0, max(1.3, min(2.0, max(float(np.nanmax(c[1])) for c in curves) * 1.05)))
+    ins.grid(alpha=0.3)
+    ins.legend(fontsize=6, loc="lower right", frameon=False)
 
 
 def _slip_label(m) -> str:
