@@ -95,7 +95,7 @@ def test_broken_config_is_refused_naming_the_key(what, mutate, key, validator):
 @pytest.mark.parametrize("by_h, refused", [({}, True), ({12: "fine"}, True), ({48: "fine"}, False)],
                          ids=["scene fidelity", "the other thickness finer", "the thick layer finer"])
 def test_the_stability_check_sees_each_thickness_at_its_own_fidelity(by_h, refused):
-    """dt_factor 40 at E = 1.31e9 Pa is stable for 12 d, not for 48 d (bench/results/stability_map.json):
+    """dt_factor 40 at E = 1.31e9 Pa is stable for 12 d, not for 48 d (analysis/dem/data/stability_map.json):
     the scene is refused unless its 48 d cases run at a finer fidelity (fidelity_by_h)."""
     config = copy.deepcopy(BASE)
     config["fidelities"] = {"coarse": {"E": 1.31e9, "dt_factor": 40}, "fine": {"E": 1.31e9, "dt_factor": 10}}

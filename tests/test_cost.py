@@ -1,4 +1,4 @@
-"""analysis.dem.cost: the measured CPU model (bench/results/cost_model.json) and SLURM run-time requests."""
+"""analysis.dem.cost: the measured CPU model (analysis/dem/data/cost_model.json, a copy of bench/results/cost_model.json) and SLURM run-time requests."""
 import json
 import math
 from pathlib import Path

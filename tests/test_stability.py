@@ -1,4 +1,4 @@
-"""analysis.dem.stability: the measured stability map (bench/results/stability_map.json) and check_numerics."""
+"""analysis.dem.stability: the measured stability map (analysis/dem/data/stability_map.json, a copy of bench/results/stability_map.json) and check_numerics."""
 from __future__ import annotations
 
 import json

@@ -3,9 +3,10 @@
 The model is *measured*: its constants are fitted by the benchmark suite to every
 settle and flow run of its performance studies (``bench/results/scaling.csv``, and the
 windows of the ``timing`` study, ``bench/results/timing.csv``) and written to
-``bench/results/cost_model.json``, which this module reads at import (regenerate with
-``.venv/bin/snakemake -s bench/Snakefile --directory bench -j1 results/cost_model.json``;
-docs/performance.md section 2):
+``bench/results/cost_model.json``; its copy ``analysis/dem/data/cost_model.json`` (package data,
+so an installed package has it) is what this module reads at import.  One command refits the
+bench's copy when its inputs changed and copies it into the package (``REGENERATE``; the two copies
+are kept equal by tests/test_package_data.py; docs/performance.md section 2):
 
     atoms = per_d2 h_d W_d + per_d_width W_d                          (base row + flowing layer)
     cpu   = (c0 + c1 dt) H S atoms steps f_pair_style + overhead_s      [s, one core]
@@ -36,8 +37,8 @@ from analysis.dem.contact import time_step
 from analysis.dem.stage_bounds import stage_bound_s
 from analysis.scenes import Case
 
-MODEL_FILE = Path(__file__).resolve().parents[2] / "bench" / "results" / "cost_model.json"
-REGENERATE = ".venv/bin/snakemake -s bench/Snakefile --directory bench -j1 results/cost_model.json"
+MODEL_FILE = Path(__file__).resolve().parent / "data" / "cost_model.json"  # package data
+REGENERATE = ".venv/bin/snakemake -s bench/Snakefile --directory bench -j1 ../analysis/dem/data/cost_model.json"
 BAGNOLD_COM_OVER_SURFACE = 0.6  # v_COM / u_s of the steady Bagnold profile (theory.steady_com_velocity)
 
 

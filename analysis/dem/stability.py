@@ -1,9 +1,11 @@
 """Where the DEM integration of this project is stable, and config checks against it.
 
 Everything here is *measured* on this project's decks by the benchmark suite's
-stability study and written to ``bench/results/stability_map.json``, which this
-module reads at import (regenerate with ``.venv/bin/snakemake -s bench/Snakefile
---directory bench -j1 results/stability_map.json``; docs/performance.md section 3):
+stability study and written to ``bench/results/stability_map.json``; its copy
+``analysis/dem/data/stability_map.json`` (package data, so an installed package has it) is what
+this module reads at import.  One command rebuilds the bench's copy when its inputs changed and
+copies it into the package (``REGENERATE``; the two copies are kept equal by
+tests/test_package_data.py; docs/performance.md section 3):
 
 * :data:`STABILITY_MAP` - for each stiffness E and thickness h, the largest time-step
   factor that passed every criterion (no lost atoms, no NaN, the layer settles,
@@ -32,8 +34,8 @@ from analysis.scenes import refuse_or_warn
 
 G = 9.81
 RAYLEIGH_DT_FACTOR = 21.6  # Rayleigh step of the smallest grain (0.8 d, nu = 0.235) / paper step
-MAP_FILE = Path(__file__).resolve().parents[2] / "bench" / "results" / "stability_map.json"
-REGENERATE = ".venv/bin/snakemake -s bench/Snakefile --directory bench -j1 results/stability_map.json"
+MAP_FILE = Path(__file__).resolve().parent / "data" / "stability_map.json"  # package data
+REGENERATE = ".venv/bin/snakemake -s bench/Snakefile --directory bench -j1 ../analysis/dem/data/stability_map.json"
 
 
 def load_map(path=MAP_FILE) -> dict:
@@ -156,7 +158,7 @@ def check_numerics(E: float, dt_factor: float, h_d: float, max_overlap_d: float,
         problems.append(
             f"dt_factor = {dt_factor:g} exceeds the largest stable time step measured for E = {E:.3g} Pa and "
             f"h = {h_d:g} d (dt_factor <= {dt_max:.3g}; beyond it grains are lost, energy grows or the "
-            f"layer does not settle: see bench/results/stability_map.json); lower dt_factor"
+            f"layer does not settle: see analysis/dem/data/stability_map.json); lower dt_factor"
         )
     overlap = predicted_max_overlap_d(E, h_d, d, rho_p, g=g)
     if overlap > max_overlap_d:

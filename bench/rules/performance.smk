@@ -213,3 +213,26 @@ if "default_run" in STUDIES:
             CONDA_ENV
         script:
             STEP
+
+
+# The project reads its fitted maps as package data (analysis/dem/data/, beside analysis.dem.cost
+# and analysis.dem.stability, so an installed package has them); each is a copy of its summary in
+# results/.  One command refits a summary when its inputs changed and copies it into the package:
+#   .venv/bin/snakemake -s bench/Snakefile --directory bench -j1 ../analysis/dem/data/cost_model.json
+# tests/test_package_data.py fails while the two copies differ.  A copy rule rather than a second
+# output of the fit: Snakemake deletes a job's outputs before it runs, and the cost fit itself
+# imports analysis.dem.cost (lrobench/performance/paper_refit.py), which reads the package copy.
+rule package_data:
+    input:
+        "results/{fitted}.json",
+    output:
+        "../analysis/dem/data/{fitted}.json",
+    log:
+        "raw/logs/package_data/{fitted}.log",
+    wildcard_constraints:
+        fitted="cost_model|stability_map",
+    localrule: True
+    conda:
+        CONDA_ENV
+    shell:
+        "(cp {input} {output}.tmp && mv {output}.tmp {output}) 2> {log}"
