@@ -24,3 +24,34 @@ def stage_bound_s(case: Case, stage: str) -> float:
     if stage == "flow":
         return case.duration_s + (case.flat_max_s if case.has_flat else 0.0)
     raise ValueError(f"stage must be 'settle' or 'flow', got {stage!r}")
+
+
+# Where a stage typically stops, measured on the flow runs of ``make paper``
+# (bench/results/paper_cost_check.csv; tests/test_stage_bounds.py recomputes both from it):
+# a steady stop comes STEADY_EXTRA_T acceleration times T (Eq. 9) after the detector's shortest
+# window steady_min_T T (median over the 18 steady runs; range 3.1-10.2), a flat plane's rest
+# FLAT_EXTRA_TBAR flat decay times Tbar (Eq. 16) after the slope exit (Eq. 12; median over 49 runs, range -0.11-0.38).
+STEADY_EXTRA_T = 4.8
+FLAT_EXTRA_TBAR = 0.24
+
+
+def expected_stage_s(case: Case) -> float:
+    """Simulated time [s] a flow run of ``case`` typically lasts (its upper bound at most): the
+    one-mode theory's times with the measured offsets above; for ordering jobs and planning, not a
+    bound (single runs differ from it by tens of per cent: the steady stop waits for noise)."""
+    import theory
+
+    bound = stage_bound_s(case, "flow")
+    if case.slope_stop == "duration":
+        return bound
+    d, g = case.material["d"], case.material["g"]
+    rh = theory.Rheology(**case.steady_rheology)
+    try:
+        if case.slope_stop == "steady":
+            # the T that sizes the detector's window (analysis.scenes: Case.acceleration_time_s)
+            return min(bound, (case.steady_min_T + STEADY_EXTRA_T) * case.acceleration_time_s)
+        t_exit = float(theory.slope_exit_time(case.H_com, case.h_d * d, d, case.theta, rh, g=g))
+        flat = float(theory.flat_transient_time(case.h_d * d, d, case.theta, rh, g=g)) if case.has_flat else 0.0
+    except ValueError:  # at or below the angle of repose of the rheology: the run uses its bound
+        return bound
+    return min(bound, t_exit + FLAT_EXTRA_TBAR * flat)
