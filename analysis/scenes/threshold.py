@@ -4,8 +4,8 @@ A ``threshold.<scene>`` runs one *protocol* on periodic incline layers of the in
 contact law and glued base (lammps_inputs/in.threshold.lmp):
 
 * ``start``: the layer, settled at rest under vertical gravity, is tilted to theta at t = 0;
-  outcome ``flows`` if v_COM exceeds ``v_flow_gd`` sqrt(g d) within ``t_max_tau`` sqrt(h/g),
-  else ``stays``;
+  outcome ``flows`` if v_COM exceeds ``v_flow_gd`` sqrt(g d) between ``onset_min_tau`` and
+  ``t_max_tau`` sqrt(h/g) (the slip of the loose packing at the sudden tilt is a transient), else ``stays``;
 * ``stop``: the settled layer first flows at ``theta_prep`` for ``prep_tau`` sqrt(h/g) (it must
   then move faster than v_flow: otherwise the run fails), then gravity is turned to theta;
   outcome ``stops`` if the root mean square of v_COM over a window of ``window_tau`` sqrt(h/g)
@@ -53,6 +53,7 @@ class ThresholdCase:
     v_flow_gd: float  # flowing: v_COM above v_flow_gd sqrt(g d)
     v_stop_gd: float  # stopped: rms of v_COM over the window below v_stop_gd sqrt(g d)
     window_tau: float  # the stop window [tau]
+    onset_min_tau: float  # start: v_COM > v_flow counts as flowing only after this [tau]
     outputs: dict = field(hash=False)
     material: dict = field(hash=False, metadata=BARE)
     numerics: dict = field(hash=False, metadata=BARE)
@@ -112,6 +113,9 @@ def threshold_cases_from_config(config: dict) -> list[ThresholdCase]:
         if protocol == "stop" and scene["window_tau"] >= scene["t_max_tau"]:
             raise ConfigError(f"{key}.window_tau: {scene['window_tau']:g} is not shorter than t_max_tau "
                               f"({scene['t_max_tau']:g}): the stop could never be seen")
+        if protocol == "start" and scene["onset_min_tau"] >= scene["t_max_tau"]:
+            raise ConfigError(f"{key}.onset_min_tau: {scene['onset_min_tau']:g} is not shorter than t_max_tau "
+                              f"({scene['t_max_tau']:g}): no time left to see a flow")
         if scene["v_stop_gd"] >= scene["v_flow_gd"]:
             raise ConfigError(f"{key}.v_stop_gd: {scene['v_stop_gd']:g} must be below v_flow_gd "
                               f"({scene['v_flow_gd']:g}): a layer at rest must move slower than a flowing one")
@@ -134,5 +138,6 @@ def threshold_cases_from_config(config: dict) -> list[ThresholdCase]:
                         theta_prep=None if prep is None else float(prep), prep_tau=float(scene["prep_tau"]),
                         t_max_tau=float(scene["t_max_tau"]), v_flow_gd=float(scene["v_flow_gd"]),
                         v_stop_gd=float(scene["v_stop_gd"]), window_tau=float(scene["window_tau"]),
+                        onset_min_tau=float(scene["onset_min_tau"]),
                         outputs=dict(scene["outputs"]), material=material, numerics=dict(numerics)))
     return out

@@ -71,6 +71,23 @@ properties:
     description: Run settings outside the measured stable region (with a loud warning).
     type: boolean
     default: false
+  calibration:
+    description: >
+      Which calibration of mu(I) the theory of the figures and claims uses
+      (analysis.science.calibration.sources, docs/calibration.md): source shear = plane shear at
+      imposed pressure (the tracked file shear_rheology), incline = the steady incline flows of this
+      config (rule calibrate, kept as the cross-check); form linear (Eq. 5), saturating (its tangent at
+      tangent_I) or chosen (the form the plane-shear fits chose by AIC).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      source: {type: string, enum: [shear, incline], default: shear}
+      form: {type: string, enum: [chosen, linear, saturating], default: chosen}
+      shear_rheology: {type: string, minLength: 1, default: docs/plane_shear/rheology.json,
+                       description: "plane-shear rheology.json, relative to the project root"}
+      tangent_I: {type: [number, "null"], exclusiveMinimum: 0, default: null,
+                  description: "inertial number where the saturating law is linearised (null: the file's I_ref)"}
   allow_expensive:
     description: >
       Run cases that the cost model (analysis.dem.cost) predicts to take more than
@@ -308,6 +325,8 @@ $defs:
                   description: "stopped: root mean square of v_COM over the window below v_stop_gd sqrt(g d) (0.005 m/s at d = 0.1 m: the incline's v_stop)"}
       window_tau: {type: number, exclusiveMinimum: 0, default: 5.0,
                    description: "stop only: the window of the at-rest test [sqrt(h/g)]"}
+      onset_min_tau: {type: number, minimum: 0, default: 10.0,
+                      description: "start only: v_COM above v_flow counts as a flow only after this time [sqrt(h/g)] (the slip at the sudden tilt is a transient)"}
       outputs:
         type: object
         additionalProperties: false
@@ -336,7 +355,7 @@ $defs:
       thickness_ratio: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.2,
                         description: "layer thickness normal to the slope / H (fixed geometry: H / A^(1/2) fixed)"}
       valley_length_d: {type: [number, "null"], exclusiveMinimum: 0, default: null,
-                        description: "glued valley floor from the foot of the slope to the end wall [d]; null = 6 H + (A / tan 5 deg)^(1/2) + 30 d"}
+                        description: "glued valley floor from the foot of the slope to the end wall [d]; null = 3 H + (A / tan 5 deg)^(1/2) + 30 d"}
       slide_max_s: {type: number, exclusiveMinimum: 0, default: 60.0,
                     description: "upper bound of the slide [s]; not at rest by then = the rule fails"}
       rest_min_tau: {type: number, minimum: 0, default: 3.0,

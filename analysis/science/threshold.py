@@ -1,0 +1,168 @@
+"""h_start(theta), h_stop(theta), Pouliquen's law and the flow rule, from threshold outcomes (docs/threshold.md).
+
+* :func:`logistic_fit`: P(flow | h) = 1 / (1 + exp(-(h - h50) / s)) per angle and protocol, by
+  maximum likelihood with Firth's penalty (finite estimates also when the outcomes are perfectly
+  separated by h); h50 and its standard error from the inverse Fisher information (delta method).
+* :func:`pouliquen_fit`: h(theta) = L (tan theta2 - tan theta) / (tan theta - tan theta1) [d], the
+  inverse of Pouliquen's (1999) tan theta = tan theta1 + (tan theta2 - tan theta1) / (1 + h / (L d)),
+  weighted least squares on the h50 with their errors; (theta1, theta2, L) with covariance.
+* :func:`flow_rule_fit`: Fr = u / sqrt(g h cos theta) = beta h / h_stop(theta) - Gamma, weighted
+  least squares on the steady flows with h / h_stop >= 3, the uncertainty of h_stop(theta)
+  (Pouliquen's covariance) carried by resampling.
+
+Pure numerics on arrays and rows (no I/O), so that the tests can feed them synthetic outcomes.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+H_OVER_HSTOP_MIN = 3.0  # the flow rule is fitted on flows with h / h_stop >= 3 (issue 18)
+POULIQUEN_BETA_GLASS = 0.136  # Pouliquen (1999), glass beads: Fr = 0.136 h / h_stop
+
+
+def _sigmoid(z):
+    return 0.5 * (1.0 + np.tanh(0.5 * z))
+
+
+def logistic_fit(h, flowing, max_iter: int = 200) -> dict:
+    """Firth-penalised logistic fit of ``flowing`` (0/1) against ``h`` [d].
+
+    Returns h50 (P = 1/2) [d], its standard error, the width s [d] (P from 27 % to 73 % over
+    h50 -+ s) and its error, the covariance of (a, b) in logit P = a + b h, the counts, and
+    ``separated``: True when some h splits the outcomes perfectly (then h50 is only bracketed
+    by the data: its error comes from Firth's penalty and is a lower bound in spirit)."""
+    h = np.asarray(h, float)
+    y = np.asarray(flowing, float)
+    if h.size != y.size or h.size < 3:
+        raise ValueError(f"logistic_fit: need >= 3 outcomes with their h, got {h.size} and {y.size}")
+    if not np.all((y == 0) | (y == 1)):
+        raise ValueError("logistic_fit: outcomes must be 0 (at rest) or 1 (flowing)")
+    n_flow = int(y.sum())
+    out = {"n": int(h.size), "n_flowing": n_flow}
+    if n_flow in (0, h.size) or np.unique(h).size < 2:
+        return {**out, "h50": math.nan, "h50_se": math.nan, "s": math.nan, "s_se": math.nan, "a": math.nan,
+                "b": math.nan, "cov": [[math.nan] * 2] * 2, "separated": False, "converged": False,
+                "note": "all flowing" if n_flow == h.size else "none flowing" if n_flow == 0 else "one thickness"}
+    centre, scale = float(np.mean(h)), float(np.std(h)) or 1.0
+    X = np.column_stack([np.ones_like(h), (h - centre) / scale])
+    beta = np.zeros(2)
+    converged = False
+    for _ in range(max_iter):
+        p = _sigmoid(X @ beta)
+        w = p * (1 - p)
+        info = X.T @ (X * w[:, None])
+        inv = np.linalg.inv(info)
+        lev = np.einsum("ij,jk,ik->i", X * w[:, None], inv, X)  # hat-matrix diagonal
+        score = X.T @ (y - p + lev * (0.5 - p))  # Firth's modified score
+        step = inv @ score
+        if np.max(np.abs(step)) > 5:
+            step *= 5 / np.max(np.abs(step))
+        beta = beta + step
+        if np.max(np.abs(step)) < 1e-10:
+            converged = True
+            break
+    p = _sigmoid(X @ beta)
+    cov_s = np.linalg.inv(X.T @ (X * (p * (1 - p))[:, None]))
+    # back to logit P = a + b h
+    J = np.array([[1.0, -centre / scale], [0.0, 1.0 / scale]])
+    a, b = J @ beta
+    cov = J @ cov_s @ J.T
+    h50 = -a / b
+    g = np.array([-1.0 / b, a / b**2])  # d h50 / d(a, b)
+    h50_se = float(math.sqrt(max(g @ cov @ g, 0.0)))
+    s = 1.0 / b
+    s_se = float(math.sqrt(cov[1, 1]) / b**2)
+    order = np.argsort(h)
+    ys = y[order]
+    separated = bool(np.all(np.diff(ys) >= 0) or np.all(np.diff(ys) <= 0))
+    return {**out, "h50": float(h50), "h50_se": h50_se, "s": float(s), "s_se": s_se, "a": float(a), "b": float(b),
+            "cov": cov.tolist(), "separated": separated, "converged": converged, "note": ""}
+
+
+def pouliquen_h(theta_deg, theta1_deg: float, theta2_deg: float, L: float):
+    """h(theta) [d] of Pouliquen's law: L (tan theta2 - tan theta) / (tan theta - tan theta1);
+    +inf at or below theta1, 0 at and above theta2."""
+    t = np.tan(np.radians(np.asarray(theta_deg, float)))
+    t1, t2 = math.tan(math.radians(theta1_deg)), math.tan(math.radians(theta2_deg))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        h = L * (t2 - t) / (t - t1)
+    return np.where(t <= t1, np.inf, np.where(t >= t2, 0.0, h))
+
+
+def pouliquen_fit(theta_deg, h, h_se) -> dict:
+    """Weighted least squares of :func:`pouliquen_h` on thresholds ``h`` [d] (errors ``h_se``)
+    at angles ``theta_deg``; needs >= 4 angles (3 parameters).  Returns theta1, theta2 [deg],
+    L [d], their standard errors and covariance, chi2, dof."""
+    from scipy.optimize import curve_fit
+
+    theta = np.asarray(theta_deg, float)
+    h, h_se = np.asarray(h, float), np.asarray(h_se, float)
+    ok = np.isfinite(h) & np.isfinite(h_se) & (h_se > 0)
+    theta, h, h_se = theta[ok], h[ok], h_se[ok]
+    if theta.size < 4:
+        raise ValueError(f"pouliquen_fit: need thresholds at >= 4 angles for 3 parameters, got {theta.size}")
+    lo, hi = float(theta.min()), float(theta.max())
+    # start: theta2 beyond the steepest angle, L and theta1 from the two extreme thresholds
+    p0 = [lo - 2.0, hi + 8.0, float(np.median(h))]
+    bounds = ([0.0, hi + 1e-3, 1e-3], [lo - 1e-3, 89.0, 1e4])
+    popt, pcov = curve_fit(lambda th, a, b, c: pouliquen_h(th, a, b, c), theta, h, p0=p0, sigma=h_se,
+                           absolute_sigma=True, bounds=bounds, maxfev=20000)
+    resid = (h - pouliquen_h(theta, *popt)) / h_se
+    names = ("theta1", "theta2", "L")
+    out = {n: float(v) for n, v in zip(names, popt)}
+    out.update({f"{n}_se": float(math.sqrt(pcov[i, i])) for i, n in enumerate(names)})
+    out.update(cov=pcov.tolist(), chi2=float(resid @ resid), dof=int(theta.size - 3), n_angles=int(theta.size))
+    return out
+
+
+def froude(u, h, theta_deg, g: float = 9.81):
+    """Fr = u / sqrt(g h cos theta) (u [m/s], h [m])."""
+    return np.asarray(u, float) / np.sqrt(g * np.asarray(h, float) * np.cos(np.radians(np.asarray(theta_deg, float))))
+
+
+def flow_rule_fit(h_d, theta_deg, fr, fr_se, pouliquen: dict, n_draws: int = 2000, seed: int = 0) -> dict:
+    """Fr = beta h / h_stop(theta) - Gamma on the flows with h / h_stop >= H_OVER_HSTOP_MIN.
+
+    ``h_d`` [d], ``theta_deg``, ``fr`` and its error ``fr_se``; ``pouliquen``: a
+    :func:`pouliquen_fit` of h_stop.  Weighted least squares at the fitted h_stop (beta, Gamma,
+    their covariance, chi2, dof), then the spread of (beta, Gamma) over ``n_draws`` draws of
+    Pouliquen's parameters from their covariance (``*_se_hstop``), combined in quadrature into
+    ``*_se_total``.  Needs >= 3 flows in range (a line and one degree of freedom)."""
+    h_d, theta = np.asarray(h_d, float), np.asarray(theta_deg, float)
+    fr, fr_se = np.asarray(fr, float), np.asarray(fr_se, float)
+    p = np.array([pouliquen["theta1"], pouliquen["theta2"], pouliquen["L"]])
+
+    def fit(params):
+        x = h_d / pouliquen_h(theta, *params)
+        use = x >= H_OVER_HSTOP_MIN
+        if use.sum() < 3:
+            return None, use, x
+        A = np.column_stack([x[use], -np.ones(use.sum())]) / fr_se[use, None]
+        bvec = fr[use] / fr_se[use]
+        cov = np.linalg.inv(A.T @ A)
+        coef = cov @ A.T @ bvec
+        return (coef, cov, float(np.sum((A @ coef - bvec) ** 2))), use, x
+
+    res, use, x = fit(p)
+    if res is None:
+        raise ValueError(f"flow_rule_fit: {int(use.sum())} flows with h/h_stop >= {H_OVER_HSTOP_MIN:g}; need >= 3")
+    (beta, gamma), cov, chi2 = res
+    rng = np.random.default_rng(seed)
+    draws = rng.multivariate_normal(p, np.asarray(pouliquen["cov"]), size=n_draws)
+    coefs = []
+    for q in draws:
+        if not q[0] < q[1] or q[2] <= 0:
+            continue
+        r, _, _ = fit(q)
+        if r is not None:
+            coefs.append(r[0])
+    coefs = np.array(coefs)
+    se_h = coefs.std(axis=0, ddof=1) if len(coefs) > 2 else np.array([math.nan, math.nan])
+    se_fr = np.sqrt(np.diag(cov))
+    return {"beta": float(beta), "Gamma": float(gamma), "beta_se_fr": float(se_fr[0]), "Gamma_se_fr": float(se_fr[1]),
+            "beta_se_hstop": float(se_h[0]), "Gamma_se_hstop": float(se_h[1]),
+            "beta_se_total": float(math.hypot(se_fr[0], se_h[0])), "Gamma_se_total": float(math.hypot(se_fr[1], se_h[1])),
+            "cov": cov.tolist(), "chi2": chi2, "dof": int(use.sum() - 2), "n_used": int(use.sum()),
+            "n_draws_used": int(len(coefs)), "h_over_hstop": x.tolist(), "used": use.tolist()}

@@ -1,0 +1,94 @@
+"""The threshold fits recover known parameters from synthetic outcomes (analysis.science.threshold).
+
+The synthetic data are drawn here from the laws themselves, written out independently of the
+code under test (a logistic in h, Pouliquen's tan-law, a straight flow rule)."""
+import math
+
+import numpy as np
+import pytest
+
+from analysis.science import threshold as thr
+
+
+def _draw_outcomes(rng, h50, s, h_grid, per_h):
+    h = np.repeat(h_grid, per_h)
+    p = 1.0 / (1.0 + np.exp(-(h - h50) / s))
+    return h, (rng.random(h.size) < p).astype(int)
+
+
+def test_logistic_recovers_h50_and_its_error_covers():
+    rng = np.random.default_rng(12345)
+    h50, s = 9.0, 1.2
+    grid = np.array([6.0, 7.5, 9.0, 10.5, 12.0])
+    hits, estimates = 0, []
+    for _ in range(300):
+        h, y = _draw_outcomes(rng, h50, s, grid, 8)
+        fit = thr.logistic_fit(h, y)
+        estimates.append(fit["h50"])
+        hits += abs(fit["h50"] - h50) < fit["h50_se"]
+    # the 1-sigma interval covers the truth about 68 % of the time (binomial sd over 300: 2.7 %)
+    assert 0.58 < hits / 300 < 0.80
+    assert abs(np.mean(estimates) - h50) < 0.1
+    big = thr.logistic_fit(*_draw_outcomes(rng, h50, s, grid, 400))
+    assert big["h50"] == pytest.approx(h50, abs=0.1)
+    assert big["s"] == pytest.approx(s, rel=0.1)
+
+
+def test_logistic_separated_outcomes_stay_finite_and_bracketed():
+    h = np.array([4, 4, 5, 5, 6, 6, 7, 7], float)
+    y = np.array([0, 0, 0, 0, 1, 1, 1, 1])
+    fit = thr.logistic_fit(h, y)
+    assert fit["separated"]
+    assert 5.0 < fit["h50"] < 6.0
+    assert math.isfinite(fit["h50_se"]) and fit["h50_se"] > 0
+    mixed = thr.logistic_fit(h, np.array([0, 0, 1, 0, 1, 1, 0, 1]))
+    assert not mixed["separated"]
+
+
+def test_logistic_refuses_bad_outcomes_and_reports_one_sided_ones():
+    with pytest.raises(ValueError, match="0 \\(at rest\\) or 1"):
+        thr.logistic_fit([1, 2, 3], [0, 2, 1])
+    fit = thr.logistic_fit([1, 2, 3], [1, 1, 1])
+    assert math.isnan(fit["h50"]) and fit["note"] == "all flowing"
+
+
+def _pouliquen_by_hand(theta, t1, t2, L):
+    # tan theta = tan t1 + (tan t2 - tan t1) / (1 + h / L)  solved for h
+    tt, a, b = math.tan(math.radians(theta)), math.tan(math.radians(t1)), math.tan(math.radians(t2))
+    return L * ((b - a) / (tt - a) - 1.0)
+
+
+def test_pouliquen_fit_recovers_known_law():
+    rng = np.random.default_rng(7)
+    t1, t2, L = 15.0, 28.0, 2.5
+    theta = np.array([16.0, 17.0, 18.5, 20.0, 22.0, 24.0])
+    h_true = np.array([_pouliquen_by_hand(t, t1, t2, L) for t in theta])
+    assert thr.pouliquen_h(theta, t1, t2, L) == pytest.approx(h_true, rel=1e-12)
+    se = 0.03 * h_true
+    fit = thr.pouliquen_fit(theta, h_true + rng.normal(0, se), se)
+    for name, true in (("theta1", t1), ("theta2", t2), ("L", L)):
+        assert abs(fit[name] - true) < 4 * fit[f"{name}_se"], (name, fit[name], fit[f"{name}_se"])
+    assert fit["dof"] == 3
+    with pytest.raises(ValueError, match=">= 4 angles"):
+        thr.pouliquen_fit(theta[:3], h_true[:3], se[:3])
+
+
+def test_flow_rule_fit_recovers_beta_gamma_and_keeps_only_thick_flows():
+    rng = np.random.default_rng(3)
+    pq = {"theta1": 15.0, "theta2": 28.0, "L": 2.5, "cov": np.diag([0.01, 0.04, 0.0025]).tolist()}
+    theta = np.array([17.0, 17.0, 17.0, 19.0, 19.0, 21.0, 21.0, 17.0])
+    h_d = np.array([24.0, 48.0, 72.0, 24.0, 48.0, 24.0, 48.0, 6.0])
+    x = h_d / np.array([_pouliquen_by_hand(t, 15.0, 28.0, 2.5) for t in theta])
+    beta, gamma = 0.3, 0.2
+    se = np.full(x.size, 0.01)
+    fr = beta * x - gamma + rng.normal(0, se)
+    fit = thr.flow_rule_fit(h_d, theta, fr, se, pq, n_draws=300)
+    assert abs(fit["beta"] - beta) < 4 * fit["beta_se_fr"]
+    assert abs(fit["Gamma"] - gamma) < 4 * fit["Gamma_se_fr"]
+    assert fit["used"][-1] is False and x[-1] < 3  # the 6 d flow is below 3 h_stop: left out
+    assert fit["beta_se_total"] >= fit["beta_se_fr"]
+
+
+def test_froude_number():
+    assert thr.froude(1.0, 1.0, 0.0, g=9.81) == pytest.approx(1 / math.sqrt(9.81))
+    assert thr.froude(2.0, 4.0, 60.0, g=1.0) == pytest.approx(2.0 / math.sqrt(2.0))
