@@ -24,6 +24,7 @@ include: "workflow/rules/field.smk"
 include: "workflow/rules/science.smk"
 include: "workflow/rules/spreading.smk"
 include: "workflow/rules/shear.smk"
+include: "workflow/rules/slide.smk"
 
 
 rule all:

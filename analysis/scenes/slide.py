@@ -81,11 +81,12 @@ class SlideCase:
 
 
 def default_valley_length_d(H_d: float, theta: float, thickness_ratio: float) -> float:
-    """Valley length [d] when ``valley_length_d`` is null: 6 H + (A / tan 5 deg)^(1/2) + 30 d,
-    i.e. 6 H (a COM runout H/mu with mu down to 0.17) plus the spread of the 2-D triangle of
-    the layer's area at a 5 deg foot angle (theory/spreading.py), plus 30 d."""
+    """Valley length [d] when ``valley_length_d`` is null: 3 H + (A / tan 5 deg)^(1/2) + 30 d,
+    i.e. 3 H of COM travel beyond the foot plus the spread of the 2-D triangle of the layer's
+    area at a 5 deg foot angle (theory/spreading.py), plus 30 d.  A deposit that reaches the
+    end wall is refused by the deposit analysis (then lengthen ``valley_length_d``)."""
     area = thickness_ratio * H_d**2 / math.sin(math.radians(theta))
-    return float(math.ceil(6.0 * H_d + math.sqrt(area / math.tan(math.radians(5.0))) + 30.0))
+    return float(math.ceil(3.0 * H_d + math.sqrt(area / math.tan(math.radians(5.0))) + 30.0))
 
 
 def slide_case_of(cases: dict, scene: str, name: str) -> SlideCase:

@@ -1,0 +1,115 @@
+# Finite slides (issue 19 item 2, docs/slide.md): a layer covering a glued slope released into a
+# flat valley, run until at rest, its deposit measured, the scene's volumes, angles and seeds
+# summarised against the 2-D Eqs. 22-24.  The cases come from the config key `slide`
+# (analysis.scenes.SlideCase):
+#   snakemake -j1 slide --configfile config/slide.yaml
+# Each case works in results/slide/<scene>/<case>/; LAMMPS in a scratch folder next to lammps/.
+from analysis.dem.slide import check_numerics as check_slide_numerics
+from analysis.scenes import slide_case_of, slide_cases_from_config
+
+SLIDES = {(c.scene, c.name): c for c in slide_cases_from_config(config)}
+# the stability map at the layer thickness (refused unless allow_unstable: true)
+check_slide_numerics(config, list(SLIDES.values()))
+SLIDE_CODE = [Path(workflow.basedir) / "analysis" / "dem" / name
+              for name in ("slide.py", "decks.py", "contact.py", "packing.py")]
+SLIDE_DEPOSITS = [f"results/slide/{s}/{n}/deposit.h5" for s, n in SLIDES]
+SLIDE_TARGETS = ([f"results/slide_summary/{name}" for name in ("summary.csv", "summary.md", "cases.csv", "slide.png",
+                                                                 "deposits.png", "series.png", "paper_rows.md")]
+                 if SLIDES else [])
+
+
+rule slide:
+    input:
+        SLIDE_TARGETS,
+
+
+rule slide_initial:
+    output:
+        data="results/slide/{sscene}/{scase}/initial.data",
+        deck="results/slide/{sscene}/{scase}/in.slide.lmp",
+    input:
+        template=TEMPLATES / "in.slide.lmp",
+        contact=TEMPLATES / "contact.lmp",
+        code=SLIDE_CODE,
+    params:
+        case=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase),
+        settings=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase).settings("run"),
+    wildcard_constraints:
+        scase=r"H[0-9.]+_t[0-9.]+_s[0-9]+",
+    conda:
+        "../envs/longrunout.yaml"
+    log:
+        "logs/slide/{sscene}/{scase}/slide_initial.log",
+    localrule: True
+    script:
+        "../scripts/slide_initial.py"
+
+
+rule slide_run:
+    input:
+        deck="results/slide/{sscene}/{scase}/in.slide.lmp",
+        data="results/slide/{sscene}/{scase}/initial.data",
+    output:
+        raw=directory("results/slide/{sscene}/{scase}/lammps"),
+    params:
+        case=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase),
+        settings=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase).settings("run"),
+    wildcard_constraints:
+        scase=r"H[0-9.]+_t[0-9.]+_s[0-9]+",
+    conda:
+        "../envs/longrunout.yaml"
+    log:
+        "logs/slide/{sscene}/{scase}/slide_run.log",
+    benchmark:
+        "benchmarks/slide/{sscene}/{scase}/slide_run.tsv"
+    threads: RANKS
+    # smallest volumes first: a sweep cut short keeps the cheapest complete points
+    priority: lambda wc: -int(slide_case_of(SLIDES, wc.sscene, wc.scase).area_nominal_d2)
+    resources:
+        tasks=RANKS,
+        mpi="mpirun",
+        mem_mb=2000,
+    script:
+        "../scripts/slide_run.py"
+
+
+rule slide_deposit:
+    input:
+        raw="results/slide/{sscene}/{scase}/lammps",
+        code=Path(workflow.basedir) / "analysis" / "post" / "slide.py",
+    output:
+        "results/slide/{sscene}/{scase}/deposit.h5",
+    params:
+        case=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase),
+        settings=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase).settings("all"),
+    wildcard_constraints:
+        scase=r"H[0-9.]+_t[0-9.]+_s[0-9]+",
+    conda:
+        "../envs/longrunout.yaml"
+    log:
+        "logs/slide/{sscene}/{scase}/slide_deposit.log",
+    localrule: True
+    script:
+        "../scripts/slide_deposit.py"
+
+
+rule slide_summary:
+    input:
+        deposits=SLIDE_DEPOSITS,
+        rheology=Path(workflow.basedir) / "docs" / "default_run" / "rheology.json",
+        code=[Path(workflow.basedir) / "analysis" / "science" / name for name in ("slide.py", "slide_figures.py")],
+    output:
+        summary="results/slide_summary/summary.csv",
+        md="results/slide_summary/summary.md",
+        cases="results/slide_summary/cases.csv",
+        figure="results/slide_summary/slide.png",
+        pictures="results/slide_summary/deposits.png",
+        series="results/slide_summary/series.png",
+        paper_rows="results/slide_summary/paper_rows.md",
+    conda:
+        "../envs/longrunout.yaml"
+    log:
+        "logs/slide/slide_summary.log",
+    localrule: True
+    script:
+        "../scripts/slide_summary.py"
