@@ -65,4 +65,21 @@ def check_config(config: dict) -> dict:
     shear_cases_from_config(config)  # the plane-shear scenes (config key shear)
     threshold_cases_from_config(config)  # the flow-threshold scenes (config key threshold)
     slide_cases_from_config(config)  # the finite-slide scenes (config key slide)
+    check_calibration(config)  # the calibration the theory uses (config key calibration)
     return config
+
+
+def check_calibration(config: dict) -> None:
+    """``calibration.shear_rheology`` must exist when the theory of steady scenes is calibrated from plane shear."""
+    from pathlib import Path
+
+    from analysis.scenes.schema import SCHEMA
+
+    cal = config.get("calibration") or {}
+    if cal.get("source", "shear") != "shear" or "steady" not in (config.get("scenes") or {}):
+        return
+    path = Path(cal.get("shear_rheology", "docs/plane_shear/rheology.json"))
+    root = SCHEMA.parents[2]
+    if not (path if path.is_absolute() else root / path).is_file():
+        raise ConfigError(f"calibration.shear_rheology: {path} does not exist (the plane-shear calibration: "
+                          "`snakemake --configfile config/shear.yaml shear_docs`), or set calibration.source: incline")

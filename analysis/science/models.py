@@ -269,9 +269,15 @@ def saturating_form(path, name=FORM) -> Model | None:
     evenly spaced in ``settings.I_range_data`` (else ``linear_range_I``), nu of the paper model; zero
     covariance.  Its theory minus the paper model's is the fit-form spread of a claim (the two forms
     fit the same steady flows).  None when the file has no converged saturating fit.
+    A file written by ``calibration.sources`` (the theory's rheology.json) names the other form
+    itself (``form_alternative``: with a plane-shear source, the linear fit or the saturating fit's
+    tangent): that model is returned.
     """
     with open(path) as fh:
         r = json.load(fh)
+    alt = r.get("form_alternative")  # the theory's rheology.json (calibration.sources): the other form, as it is
+    if alt and alt.get("model"):
+        return Model.from_json(name, alt["model"])
     sat = r.get("saturating") or {}
     if not sat.get("ok"):
         return None

@@ -123,7 +123,7 @@ def science_targets(sel: dict) -> list[str]:
     """Figure and table paths for the scenes present; nothing without >= 2 steady angles."""
     if len({c.theta for c in sel["steady"]}) < 2:
         return []
-    out = ["results/calibration/rheology.json", "results/figures/mu_of_I.png",
+    out = ["results/calibration/rheology.json", "results/calibration/theory_rheology.json", "results/figures/mu_of_I.png",
            "results/tables/calibration_cases.csv", "results/tables/calibration_ensemble.csv",
            "results/tables/calibration_check.csv", "results/tables/calibration_check.md"]
     if sel["acceleration"]:

@@ -14,15 +14,25 @@ SCIENCE_STEADY = SCIENCE["steady"] + SCIENCE["steady_holdout"]
 science_outputs = lambda: science_targets(SCIENCE)  # noqa: E731
 
 
+# The theory of the figures and claims reads THEORY_RHEOLOGY: the calibration chosen by the config key
+# `calibration` (plane shear by default; analysis.science.calibration.sources), in the incline file's schema.
+THEORY_RHEOLOGY = "results/calibration/theory_rheology.json"
+CALIBRATION = config["calibration"]
+
+
 rule calibrate:
     input:
         com=case_paths(SCIENCE_STEADY, "com.h5"),
         profiles=case_paths(SCIENCE_STEADY, "profiles.h5"),
+        shear=[Path(workflow.basedir) / CALIBRATION["shear_rheology"]] if CALIBRATION["source"] == "shear" else [],
     params:
         provenance=provenance_of(SCIENCE_STEADY),
         in_fit=[c.scene != "steady_holdout" for c in SCIENCE_STEADY],
+        calibration=CALIBRATION,
+        g=config["material"]["g"],
     output:
         rheology="results/calibration/rheology.json",
+        theory=THEORY_RHEOLOGY,
         table="results/tables/calibration_cases.csv",
         ensemble="results/tables/calibration_ensemble.csv",
         check_csv="results/tables/calibration_check.csv",
@@ -41,7 +51,7 @@ rule fig3:
     input:
         com=case_paths(SCIENCE["acceleration"], "com.h5"),
         profiles=case_paths(with_profiles(SCIENCE["acceleration"]), "profiles.h5"),
-        rheology="results/calibration/rheology.json",
+        rheology=THEORY_RHEOLOGY,
     params:
         provenance=provenance_of(SCIENCE["acceleration"] + SCIENCE["steady"]),
     output:
@@ -72,7 +82,7 @@ rule fig4:
     input:
         com=case_paths(SCIENCE_DEC, "com.h5"),
         profiles=case_paths(SCIENCE_DEC, "profiles.h5"),
-        rheology="results/calibration/rheology.json",
+        rheology=THEORY_RHEOLOGY,
     params:
         provenance=provenance_of(SCIENCE_DEC + SCIENCE["steady"]),
     output:
@@ -95,7 +105,7 @@ rule fig5:
     input:
         com=case_paths(SCIENCE["runout"], "com.h5"),
         profiles=case_paths(with_profiles(SCIENCE["runout"]), "profiles.h5"),
-        rheology="results/calibration/rheology.json",
+        rheology=THEORY_RHEOLOGY,
     params:
         provenance=provenance_of(SCIENCE["runout"] + SCIENCE["steady"]),
     output:
@@ -135,7 +145,7 @@ rule paper_claims:
         runout_com=case_paths(SCIENCE["runout"], "com.h5"),
         decel_com=case_paths(SCIENCE_DEC, "com.h5"),
         decel_profiles=case_paths(SCIENCE_DEC, "profiles.h5"),
-        rheology="results/calibration/rheology.json",
+        rheology=THEORY_RHEOLOGY,
     output:
         csv="results/tables/paper_claims.csv",
         md="results/tables/paper_claims.md",
