@@ -71,3 +71,35 @@ def test_model_band_of_a_theory_curve():
     b = m.band(lambda rh: theory.com_velocity(t, 2.4, 0.1, 17.0, rh, 9.81, n_modes=1))
     np.testing.assert_allclose(b.central, theory.com_velocity(t, 2.4, 0.1, 17.0, m.rheology(), 9.81))
     assert b.sd[0] == 0.0 and np.all(b.sd[1:] > 0) and np.all(b.lo <= b.central)
+
+
+# ---------------------------------------------------------------- calibration 1σ with the fit-form spread
+
+
+@pytest.mark.parametrize("method,rtol", [("linear", 1e-9), ("sample", 0.05)])
+def test_calibration_band_of_a_linear_quantity_is_the_analytic_propagation(method, rtol):
+    from analysis.science.bands import calibration_band
+
+    form = {"mu0": 0.27, "beta": 0.8}
+    b = calibration_band(line, P, C, form_params=form, method=method, n_samples=6000, seed=5)
+    sd_cov = np.sqrt(C[0, 0] + X**2 * C[1, 1] + 2 * X * C[0, 1])  # a^T C a with a = (1, x)
+    delta = (0.27 - 0.26) + (0.8 - 0.9) * X
+    np.testing.assert_allclose(b.sd_cov, sd_cov, rtol=rtol)
+    np.testing.assert_allclose(b.form_delta, delta, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(b.sd, np.hypot(b.sd_cov, delta), rtol=1e-12)
+    np.testing.assert_allclose(b.hi - b.lo, 2 * b.sd, rtol=1e-12)
+
+
+def test_model_band_carries_the_other_form_through_the_theory():
+    from analysis.science.bands import model_band
+
+    m = Model("paper", {"mu0": 0.27, "beta": 0.8, "nu": 0.79}, np.diag([1e-6, 1e-4, 1e-6]))
+    form = Model("saturating_form", {"mu0": 0.289, "beta": 0.904, "nu": 0.79}, np.zeros((3, 3)))
+
+    def v(rh):
+        return theory.steady_com_velocity(4.8, 0.1, 17.0, rh)
+
+    b = model_band(v, m, form)
+    assert float(b.form_delta) == pytest.approx(v(form.rheology()) - v(m.rheology()), rel=1e-12)
+    assert float(b.sd) > float(b.sd_cov) > 0
+    assert np.isnan(model_band(v, m).form_delta) and float(model_band(v, m).sd) == pytest.approx(float(b.sd_cov))

@@ -19,6 +19,10 @@ Two methods:
 
 In both methods the band is widened, if needed, to contain the central curve fn(params):
 lo <= central <= hi everywhere.
+
+``calibration_band`` / ``model_band`` (what figures and claims call for a value's total 1σ): the
+covariance 1σ above and the fit-form spread (the same fn with the other fitted form of mu(I):
+linear against saturating), combined in quadrature (``CalibrationBand``).
 """
 from __future__ import annotations
 
@@ -138,3 +142,70 @@ def theory_band(fn, params, cov, names=None, method="linear", level=LEVEL_1SIGMA
     hi = np.maximum(hi, central)
     return Band(central=central, lo=lo, hi=hi, sd=sd, level=float(level), method=method, n_ok=int(n_ok),
                 n_rejected=int(n_rej))
+
+
+@dataclass
+class CalibrationBand:
+    """A theory value with its calibration 1σ (covariance) and its fit-form spread.
+
+    sd_cov: the 1σ propagated from the calibration covariance (``method`` "linear": J C J^T with
+    the finite-difference Jacobian of ``theory_band``; "sample": the standard deviation of draws);
+    form_delta: fn(other form) - fn(central), signed (NaN without a second form); sd: the two in
+    quadrature, the total 1σ every curve, band and claim value carries; lo, hi = central -+ sd.
+    """
+
+    central: np.ndarray
+    sd_cov: np.ndarray
+    form_delta: np.ndarray
+    sd: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    method: str
+
+    def as_dict(self) -> dict:
+        return {"central": self.central, "sd_cov": self.sd_cov, "form_delta": self.form_delta, "sd": self.sd,
+                "lo": self.lo, "hi": self.hi, "method": self.method}
+
+
+def calibration_band(fn, params, cov, form_params=None, names=None, method="linear", **kw) -> CalibrationBand:
+    """Band of ``fn(p)`` (p: dict) with the calibration's 1σ and the fit-form spread (``CalibrationBand``).
+
+    ``form_params``: the parameters of the other fitted form of mu(I) (e.g. ``models.saturating_form``;
+    only the names it holds override ``params``); None: no form spread (form_delta NaN, sd = sd_cov).
+    Other keywords go to ``theory_band`` (bounds, n_samples, seed, rel_step).
+    """
+    names, x0 = _vector(params, names)
+    p0 = dict(zip(names, (float(v) for v in x0)))
+    b = theory_band(fn, p0, cov, names=names, method=method, level=LEVEL_1SIGMA, **kw)
+    central = np.asarray(b.central, float)
+    if form_params is not None:
+        delta = np.asarray(fn({**p0, **{k: float(v) for k, v in form_params.items() if k in p0}}), float) - central
+        sd = np.hypot(np.asarray(b.sd, float), delta)
+    else:
+        delta = np.full_like(central, np.nan)
+        sd = np.asarray(b.sd, float)
+    return CalibrationBand(central=central, sd_cov=np.asarray(b.sd, float), form_delta=delta, sd=sd,
+                           lo=central - sd, hi=central + sd, method=method)
+
+
+def model_band(fn, model, form=None, mass_h=None, d=None, method="linear", **kw) -> CalibrationBand:
+    """``calibration_band`` of fn(theory.Rheology) for a calibrated ``models.Model`` and its other form.
+
+    A model whose slip length is proportional to h_flow needs ``mass_h`` [m] and ``d`` [m] (the
+    theory's h_flow = mass_h / nu follows the sampled nu, ``models.Model.band``).  ``form``: a Model
+    of the other fitted form (its mu0, beta, nu replace the model's; the slip law is kept).
+    """
+    from analysis.science.models import rheology_from
+
+    if model.needs_thickness:
+        if mass_h is None or d is None:
+            raise ValueError(f"model {model.name}: slip length proportional to h_flow, band needs mass_h and d")
+        kw.setdefault("bounds", {"slip_ratio": (0.0, math.inf)})
+
+        def f(p):
+            return fn(rheology_from(p, float(mass_h) / p["nu"], d))
+    else:
+        def f(p):
+            return fn(rheology_from(p))
+    fp = None if form is None else {k: form.params[k] for k in ("mu0", "beta", "nu")}
+    return calibration_band(f, model.params, model.cov, form_params=fp, method=method, **kw)
