@@ -1,13 +1,15 @@
 """Analytic model of Parez & Aharonov (2015), "Long runout landslides: a solution from
 granular mechanics" (Front. Phys. 3:80): equations in, numbers out.
 
-Modules: rheology (Eqs. 4-6, 9), series (Eq. 8, Table 1, Eqs. 10-11), slope (Eqs. 12-15),
+Modules: rheology (Eqs. 4-6, 9), modes (the eigenvalues and modes of Eq. 8, Table 1),
+series (Eq. 8, Eqs. 10-11), slope (Eqs. 12-15),
 flat (Eqs. 16-19), runout (Eqs. 20-25), spreading (Eqs. 22-24 in 2-D), solver (independent numerical PDE solver).
 SI units; angles in degrees; y is depth below the free surface.
 Extension beyond the paper: Navier basal slip, Rheology(slip_length_d=...) (docs/theory_slip.md),
 honoured by the series, steady state and solve_slope.
 """
 from .flat import braking_distance, flat_distance, flat_distance_profile, flat_transient_time, layer_distance, lock_delay
+from .modes import kappa, mode_shapes
 from .rheology import B_coefficient, C_coefficient, Rheology, diffusivity
 from .runout import (
     ComRunout,
@@ -26,9 +28,7 @@ from .series import (
     acceleration_time,
     basal_slip_velocity,
     com_velocity,
-    kappa,
     mode_series,
-    mode_shapes,
     series_coefficients,
     steady_com_velocity,
     steady_profile,

@@ -27,7 +27,7 @@ class Rheology:
     slip_length_d : float
         Navier slip length at the base in grain diameters, ell = slip_length_d * d (dimensionless),
         slip_length_d >= 0.  0 (default) is the paper's rough, no-slip base.  With ell > 0 the base
-        velocity obeys u(base) = ell * (shear rate at the base); see theory/series.py.  Implemented
+        velocity obeys u(base) = ell * (shear rate at the base); see theory/modes.py.  Implemented
         by the series (Eq. 8), steady state and solve_slope; the one-mode exit/runout formulas of
         Eqs. 12-20 and the flat-plane solver are the paper's no-slip results and refuse slip > 0.
     """

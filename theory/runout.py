@@ -11,8 +11,8 @@ import numpy as np
 
 from . import _checks as ck
 from .flat import flat_distance
+from .modes import kappa
 from .rheology import Rheology, require_no_slip
-from .series import kappa
 from .slope import threshold_thickness
 
 

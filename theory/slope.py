@@ -13,8 +13,9 @@ import numpy as np
 from scipy import optimize
 
 from . import _checks as ck
+from .modes import kappa
 from .rheology import B_coefficient, C_coefficient, Rheology, require_no_slip
-from .series import acceleration_time, kappa, steady_velocity_scale
+from .series import acceleration_time, steady_velocity_scale
 
 
 def _excess(u):

@@ -65,7 +65,7 @@ def test_paper_orthogonality_relation_stress_modes():
 
 
 def test_bn_at_rest_closed_form():
-    # b_n = -8 B sqrt(g) / (3 d kappa_n^2 J_2/3(kappa_n)) from self-adjointness (derived in series.py docs)
+    # b_n = -8 B sqrt(g) / (3 d kappa_n^2 J_2/3(kappa_n)) from self-adjointness (derived in theory/modes.py docs)
     h, d, theta, g = 4.0, 0.1, 36.0, 9.81
     b = th.series_coefficients(h, d, theta, RH, g, None, 30)
     k = th.kappa(30)

@@ -9,7 +9,7 @@ from scipy import integrate, optimize, special
 
 import theory as th
 from tolerances import CLOSED_FORM_RTOL, ROOT_RTOL
-from theory.series import mode_norms
+from theory.modes import mode_norms
 
 RH = th.Rheology()
 G = 9.81
@@ -136,7 +136,7 @@ def test_slip_modes_orthogonal_norms_and_robin_base():
                 assert abs(val) < 1e-10
     # depth average (1/h) int phi_n = J_2/3(kappa_n)/sqrt(h), unchanged by slip
     means = [integrate.quad(lambda y: phi(y)[..., i], 0, h, limit=200)[0] / h for i in range(n)]
-    np.testing.assert_allclose(means, th.series.mode_means(h, n, slip_length=ell), rtol=1e-9)
+    np.testing.assert_allclose(means, th.modes.mode_means(h, n, slip_length=ell), rtol=1e-9)
     # Navier base: phi(h) + ell phi'(h) = 0 (4th-order one-sided difference)
     e = 1e-3 * h
     f = phi(h - e * np.arange(5))
@@ -148,7 +148,7 @@ def test_slip_modes_orthogonal_norms_and_robin_base():
 # ---------------------------------------------------------------- series with slip
 
 def test_slip_coefficients_at_rest_closed_form():
-    # a_n = -(16/9) B sqrt(g) h^2 J_2/3(kappa_n) / (d kappa_n^2 N_n) (self-adjointness, theory/series.py)
+    # a_n = -(16/9) B sqrt(g) h^2 J_2/3(kappa_n) / (d kappa_n^2 N_n) (self-adjointness, theory/modes.py)
     h, d, theta, ell_d = 2.4, 0.1, 35.0, 3.0
     rh = th.Rheology(slip_length_d=ell_d)
     s = th.mode_series(h, d, theta, rh, n_modes=40)
