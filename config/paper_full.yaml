@@ -1,12 +1,10 @@
 # Overlay of config/paper.yaml: beyond the paper's figures.
 #   snakemake -j2 --configfile config/paper.yaml config/paper_full.yaml
-# Adds the 96 d runout points from H_COM = 20 m on 19 and 23 deg, 96 d steady flows in the
-# calibration and a held-out steady flow.  Hours more on two cores at the speed measured for
+# Adds 96 d steady flows in the calibration and a held-out steady flow (the 96 d runout points
+# from H_COM = 20 m are in config/paper.yaml: scene runout_H20).  Hours more on two cores at the speed measured for
 # 96 d x 96 d layers (bench/results/paper_cost_check.csv); results already made by
 # config/paper.yaml are kept.
 scenes:
-  runout_thick:
-    H_com: [0.5, 20]
   steady:
     h_d: [24, 48, 96]
   steady_holdout:
