@@ -37,3 +37,48 @@ def test_late_random_starts_are_told_apart_from_a_different_acceleration():
     assert row["shift_mean"] == pytest.approx(3.0, abs=0.15)
     # once shifted, the flowing seeds are the model's curve; unshifted they are not
     assert row["err_shifted_mean"] < 0.02 < row["err_unshifted_mean"]
+
+
+def _profiles(com, attrs, nu_of_t):
+    """profiles.h5-like datasets: 1 d bins over the layer, the bulk at nu_of_t(t), the top and base 2 d at 0.5."""
+    d, h = attrs["d"], attrs["h"]
+    y = np.arange(0.5 * d, h, d)
+    t = np.arange(0.0, com["time"][-1] + 1e-9, 0.5)
+    nu = np.repeat(np.asarray(nu_of_t(t), float)[:, None], y.size, axis=1)
+    nu[:, (y < 2 * d) | (y > h - 2 * d)] = 0.5  # excluded layers: would pull the mean down if counted
+    return {"y": y, "time": t, "solid_fraction": nu, "vx": np.zeros_like(nu)}
+
+
+def test_solid_fraction_of_the_stall_from_the_bulk_bins():
+    cases = [_delayed(1, 2.0), _delayed(2, 5.0), _delayed(3, 8.0), _delayed(4, 0.0, arrest=True)]
+    profiles = {}
+    for k, (com, a) in enumerate(cases):
+        law = (lambda t: np.full(t.size, 0.81)) if k == 3 else (lambda t: 0.80 - 1e-3 * t)
+        profiles[(a["scene"], a["case"])] = _profiles(com, a, law)
+    (row,) = onset.onset_table(cases, as_model(TRUE_SLIP), profiles=profiles)
+    assert row["n_profiles"] == 4
+    assert row["nu_start_mean"] == pytest.approx((3 * 0.80 + 0.81) / 4, abs=1e-12)
+    # nu falls 1e-3 per second until each onset: the mean dilation is -1e-3 times the mean onset time
+    assert row["dnu_stall_mean"] == pytest.approx(-1e-3 * row["t_on_mean"], rel=1e-6)
+    assert row["nu_end_arrested_mean"] == pytest.approx(0.81, abs=1e-12)
+    assert np.isnan(row["nu_end_arrested_half"])  # one arrested seed: no interval
+    md = onset.md_rows([row])[0]
+    assert len(md) <= 10 and md["arrested: p [95 %]"].startswith("1/4: 0.25")
+
+
+def test_no_profiles_leaves_the_solid_fraction_unmeasured():
+    (row,) = onset.onset_table([_delayed(1, 0.0), _delayed(2, 1.0)], as_model(TRUE_SLIP))
+    assert row["n_profiles"] == 0 and np.isnan(row["nu_start_mean"]) and np.isnan(row["dnu_stall_mean"])
+
+
+def test_onset_figure_draws_every_seed(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    cases = [_delayed(1, 2.0), _delayed(2, 0.0, arrest=True)]
+    profiles = {(a["scene"], a["case"]): _profiles(com, a, lambda t: 0.8 - 1e-3 * t) for com, a in cases}
+    fig = onset.figure(cases, as_model(TRUE_SLIP), profiles)
+    ax, bx, cx = fig.axes[:3]
+    assert len(ax.lines) == 4 and len(bx.lines) == 2 and len(cx.lines) == 2  # 2 seeds + model + arrest level
+    fig.savefig(tmp_path / "onset.png")
+    assert (tmp_path / "onset.png").stat().st_size > 10_000

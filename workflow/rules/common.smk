@@ -95,7 +95,8 @@ def select_cases(cases) -> dict:
 
     steady: steady-scene cases with profiles (the calibration fit); steady_holdout: the cases of a
     scene named ``steady_holdout`` with profiles (measured and checked, not fitted);
-    acceleration: Figure 3; deceleration: every seed of the thickest deceleration case with
+    acceleration: Figure 3; onset: the cases of a scene named ``onset`` (the onset of flow near
+    h_stop, ``analysis.science.onset``); deceleration: every seed of the thickest deceleration case with
     profiles (Figure 4; empty list if none); runout: every slope+flat case with H_com of the
     runout* and deceleration scenes (Figure 5).  Seeds are never split: a list holds every seed.
     """
@@ -107,6 +108,7 @@ def select_cases(cases) -> dict:
         "steady": [c for c in by("steady") if _has_profiles(c)],
         "steady_holdout": [c for c in by("steady_holdout") if _has_profiles(c)],
         "acceleration": by("acceleration"),
+        "onset": by("onset"),
         "deceleration": [c for c in dec if _ensemble_key(c) == _ensemble_key(top)] if top is not None else [],
         # every scene named runout* (e.g. runout_d, runout_g sweeping d and g) and the deceleration scene
         "runout": [c for c in cases if (c.scene.startswith("runout") or c.scene == "deceleration")
@@ -130,10 +132,13 @@ def science_targets(sel: dict) -> list[str]:
         out += ["results/figures/fig3_com_velocity.png", "results/tables/fig3_errors.csv",
                 "results/tables/fig3_errors.md", "results/tables/fig3_ensemble.csv",
                 "results/tables/fig3_ensemble.md", "results/tables/fig3_startup.csv",
-                "results/tables/fig3_startup.md"]
+                "results/tables/fig3_startup.md", "results/tables/fig3_early.csv", "results/tables/fig3_early.md",
+                "results/tables/fig3_onset_acceleration.csv", "results/tables/fig3_onset_acceleration.md"]
+    if sel.get("onset"):
+        out += ["results/figures/fig3_onset.png", "results/tables/fig3_onset.csv", "results/tables/fig3_onset.md"]
     if sel["deceleration"]:
         out += ["results/figures/fig4_flat_profiles.png", "results/tables/fig4_ensemble.csv",
-                "results/tables/fig4_ensemble.md"]
+                "results/tables/fig4_ensemble.md", "results/tables/fig4_creep.csv", "results/tables/fig4_creep.md"]
     out += [grain_picture_path(c) for c in grain_picture_cases(sel)]
     if sel["runout"]:
         out += ["results/figures/fig5_flat_distance.png", "results/tables/fig5_runout.csv",

@@ -17,7 +17,11 @@ science_outputs = lambda: science_targets(SCIENCE)  # noqa: E731
 # The theory of the figures and claims reads THEORY_RHEOLOGY: the calibration chosen by the config key
 # `calibration` (plane shear by default; analysis.science.calibration.sources), in the incline file's schema.
 THEORY_RHEOLOGY = "results/calibration/theory_rheology.json"
-CALIBRATION = config["calibration"]
+CALIBRATION = dict(config["calibration"])
+if CALIBRATION.get("tangent_I") is None and CALIBRATION.get("tangent_theta") is None:
+    # the saturating law linearised at the steady I of the Figure 3 plateaus, when they share one angle
+    _fig3_angles = sorted({c.theta for c in SCIENCE["acceleration"]})
+    CALIBRATION["tangent_theta"] = _fig3_angles[0] if len(_fig3_angles) == 1 else None
 
 
 rule calibrate:
@@ -60,15 +64,16 @@ rule fig3:
         md="results/tables/fig3_errors.md",
         ensemble_csv="results/tables/fig3_ensemble.csv",
         ensemble_md="results/tables/fig3_ensemble.md",
-        # written by make_figure3 next to fig3_errors.csv (start-up friction, compare.startup_table)
+        # written by make_figure3 next to fig3_errors.csv (start-up friction, startup.startup_table)
         startup_csv="results/tables/fig3_startup.csv",
         startup_md="results/tables/fig3_startup.md",
         # the early-time collapse across thicknesses (analysis.science.early)
         early_csv="results/tables/fig3_early.csv",
         early_md="results/tables/fig3_early.md",
-        # onset times, arrests and the curves after a time shift (analysis.science.onset)
-        onset_csv="results/tables/fig3_onset.csv",
-        onset_md="results/tables/fig3_onset.md",
+        # onset times, arrests and the curves after a time shift of Figure 3's own seeds (analysis.science.onset;
+        # the onset scene's ensemble is rule onset's fig3_onset.*)
+        onset_csv="results/tables/fig3_onset_acceleration.csv",
+        onset_md="results/tables/fig3_onset_acceleration.md",
     conda:
         "../envs/longrunout.yaml"
     log:
@@ -76,6 +81,26 @@ rule fig3:
     localrule: True
     script:
         "../scripts/fig_com_velocity.py"
+
+
+rule onset:
+    input:
+        com=case_paths(SCIENCE["onset"], "com.h5"),
+        profiles=case_paths(with_profiles(SCIENCE["onset"]), "profiles.h5"),
+        rheology="results/calibration/rheology.json",
+    params:
+        provenance=provenance_of(SCIENCE["onset"]),
+    output:
+        figure=report("results/figures/fig3_onset.png", caption="../report/onset.rst", category="Figure 3"),
+        csv="results/tables/fig3_onset.csv",
+        md="results/tables/fig3_onset.md",
+    conda:
+        "../envs/longrunout.yaml"
+    log:
+        "logs/science/onset.log",
+    localrule: True
+    script:
+        "../scripts/onset.py"
 
 
 rule fig4:
