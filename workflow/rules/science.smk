@@ -87,7 +87,7 @@ rule onset:
     input:
         com=case_paths(SCIENCE["onset"], "com.h5"),
         profiles=case_paths(with_profiles(SCIENCE["onset"]), "profiles.h5"),
-        rheology="results/calibration/rheology.json",
+        rheology=THEORY_RHEOLOGY,
     params:
         provenance=provenance_of(SCIENCE["onset"]),
     output:
