@@ -87,7 +87,10 @@ properties:
       shear_rheology: {type: string, minLength: 1, default: docs/plane_shear/rheology.json,
                        description: "plane-shear rheology.json, relative to the project root"}
       tangent_I: {type: [number, "null"], exclusiveMinimum: 0, default: null,
-                  description: "inertial number where the saturating law is linearised (null: the file's I_ref)"}
+                  description: "inertial number where the saturating law is linearised (null: see tangent_theta)"}
+      tangent_theta: {type: [number, "null"], exclusiveMinimum: 0, exclusiveMaximum: 90, default: null,
+                      description: "slope angle [deg] whose steady I is the tangent point (null: the Figure 3 angle
+                        when the acceleration scene has one, else the shear file's I_ref)"}
   allow_expensive:
     description: >
       Run cases that the cost model (analysis.dem.cost) predicts to take more than

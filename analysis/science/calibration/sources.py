@@ -9,7 +9,11 @@ Config key ``calibration`` (workflow/schemas/config.schema.yaml; checked again b
   (1 + I0/I), handed to the series as its tangent at ``tangent_I``: ``theory.saturating``) or
   ``chosen`` (the form the shear fits chose by AIC);
 * ``shear_rheology``: the plane-shear rheology.json (relative to the project root);
-* ``tangent_I``: where the saturating law is linearised (default: the shear file's ``I_ref``).
+* ``tangent_I``: where the saturating law is linearised; ``tangent_theta``: the slope angle [deg] whose
+  steady inertial number I_theta is that point (the tangent is then exact for steady flow at that angle,
+  ``theory.saturating``).  Neither: the rule gives the Figure 3 angle when the config's acceleration
+  scene has one angle, else the shear file's ``I_ref``.  Other angles (Figure 5's runouts) get the same
+  tangent; the fit-form spread carries the difference between the forms.
 
 The file written (``theory_rheology.json``) has the schema of the incline's rheology.json, so every
 figure and claim reads it unchanged (``models.load_models``), plus ``calibration_source`` (what was
@@ -39,7 +43,7 @@ from analysis.science.models import PAPER, SLIP, SLIP_PROP, Model
 SOURCES = ("shear", "incline")
 FORMS = ("chosen", "linear", "saturating")
 DEFAULTS = {"source": "shear", "form": "chosen", "shear_rheology": "docs/plane_shear/rheology.json",
-            "tangent_I": None}
+            "tangent_I": None, "tangent_theta": None}
 SLIP_FIRST = "slip_first_layer"
 
 
@@ -49,7 +53,7 @@ def settings(cfg: dict | None) -> dict:
     unknown = sorted(set(cfg) - set(DEFAULTS))
     if unknown:
         raise ValueError(f"calibration.{unknown[0]}: unknown key (known: {', '.join(DEFAULTS)})")
-    out = {**DEFAULTS, **{k: v for k, v in cfg.items() if v is not None or k == "tangent_I"}}
+    out = {**DEFAULTS, **{k: v for k, v in cfg.items() if v is not None}}
     if out["source"] not in SOURCES:
         raise ValueError(f"calibration.source: must be one of {', '.join(SOURCES)}, got {out['source']!r}")
     if out["form"] not in FORMS:
@@ -57,6 +61,11 @@ def settings(cfg: dict | None) -> dict:
     t = out["tangent_I"]
     if t is not None and (isinstance(t, bool) or not isinstance(t, (int, float)) or not t > 0 or not math.isfinite(t)):
         raise ValueError(f"calibration.tangent_I: must be a number > 0 (an inertial number) or null, got {t!r}")
+    a = out["tangent_theta"]
+    if a is not None and (isinstance(a, bool) or not isinstance(a, (int, float)) or not 0 < a < 90):
+        raise ValueError(f"calibration.tangent_theta: must be a slope angle in (0, 90) degrees or null, got {a!r}")
+    if t is not None and a is not None:
+        raise ValueError("calibration.tangent_theta: give tangent_I or tangent_theta, not both")
     if not isinstance(out["shear_rheology"], str) or not out["shear_rheology"]:
         raise ValueError(f"calibration.shear_rheology: must be a path, got {out['shear_rheology']!r}")
     return out
@@ -85,9 +94,25 @@ def tangent_params(fit: dict, cov3, I_t: float) -> tuple[dict, np.ndarray]:
     return {"mu0": mu0, "beta": beta}, J @ np.asarray(cov3, float) @ J.T
 
 
-def shear_forms(shear: dict, tangent_I=None) -> dict:
+def tangent_point(shear: dict, tangent_I=None, tangent_theta=None) -> float:
+    """I_t: ``tangent_I``; else the saturating fit's steady I at slope ``tangent_theta`` [deg]; else ``I_ref``."""
+    from theory.saturating import SaturatingLaw
+
+    if tangent_I is not None:
+        return float(tangent_I)
+    if tangent_theta is not None:
+        f = shear["forms"]["saturating"]["fit"]
+        law = SaturatingLaw(float(f["mu_s"]), float(f["mu_2"]), float(f["I0"]), 0.5)
+        try:
+            return float(law.steady_inertial_number(float(tangent_theta)))
+        except ValueError as exc:
+            raise ValueError(f"calibration.tangent_theta: {exc}") from exc
+    return float(shear["I_ref"])
+
+
+def shear_forms(shear: dict, tangent_I=None, tangent_theta=None) -> dict:
     """{form: (params {mu0, beta, nu}, cov 3x3, description)} of the plane-shear file, both forms."""
-    I_t = float(tangent_I if tangent_I is not None else shear["I_ref"])
+    I_t = tangent_point(shear, tangent_I, tangent_theta)
     ph = shear["phi_linear"]
     nu = float(ph["params"]["phi_max"]) - float(ph["params"]["a"]) * I_t
     var_nu = float(ph["stderr"]["phi_max"]) ** 2 + (I_t * float(ph["stderr"]["a"])) ** 2
@@ -159,7 +184,7 @@ def theory_rheology(incline: dict, cfg: dict, shear: dict | None = None, g=9.81)
     if shear is None:
         raise ValueError("calibration.source: shear needs the plane-shear rheology.json (calibration.shear_rheology)")
     form = shear.get("chosen", "saturating") if cfg["form"] == "chosen" else cfg["form"]
-    forms = shear_forms(shear, cfg["tangent_I"])
+    forms = shear_forms(shear, cfg["tangent_I"], cfg["tangent_theta"])
     p, C, what = forms[form]
     other = "linear" if form == "saturating" else "saturating"
     po, _, what_o = forms[other]
@@ -177,6 +202,7 @@ def theory_rheology(incline: dict, cfg: dict, shear: dict | None = None, g=9.81)
                                               np.zeros((3, 3))).to_json()}
     out["calibration_source"] = {
         "source": "shear", "form": form, "requested_form": cfg["form"], "what": what, "I_t": p["I_t"],
+        "tangent_theta": cfg["tangent_theta"],
         "shear_fits": shear.get("forms"), "shear_chosen": shear.get("chosen"), "delta_aic": shear.get("delta_aic"),
         "I_range_measured": shear.get("I_range_measured"),
         "nu": f"phi(I_t) = phi_max - a I_t of the plane-shear dilatancy fit = {p3[2]:.4g}",
