@@ -25,6 +25,7 @@ include: "workflow/rules/science.smk"
 include: "workflow/rules/spreading.smk"
 include: "workflow/rules/shear.smk"
 include: "workflow/rules/slide.smk"
+include: "workflow/rules/threshold.smk"
 
 
 rule all:

@@ -141,3 +141,18 @@ def threshold_cases_from_config(config: dict) -> list[ThresholdCase]:
                         onset_min_tau=float(scene["onset_min_tau"]),
                         outputs=dict(scene["outputs"]), material=material, numerics=dict(numerics)))
     return out
+
+
+class ThresholdLookup:
+    """``lookup(wildcards)``: the case of ``cases[(wildcards.tscene, wildcards.tcase)]``, or a
+    ValueError naming the scene's known cases (the workflow's rules ask by wildcards)."""
+
+    def __init__(self, cases: dict):
+        self.cases = cases
+
+    def __call__(self, wildcards) -> ThresholdCase:
+        key = (wildcards.tscene, wildcards.tcase)
+        if key not in self.cases:
+            known = ", ".join(sorted(n for s, n in self.cases if s == key[0])) or "none"
+            raise ValueError(f"no threshold case '{key[1]}' in scene '{key[0]}' (known: {known})")
+        return self.cases[key]

@@ -35,16 +35,17 @@ def logistic_fit(h, flowing, max_iter: int = 200) -> dict:
     by the data: its error comes from Firth's penalty and is a lower bound in spirit)."""
     h = np.asarray(h, float)
     y = np.asarray(flowing, float)
-    if h.size != y.size or h.size < 3:
-        raise ValueError(f"logistic_fit: need >= 3 outcomes with their h, got {h.size} and {y.size}")
+    if h.size != y.size:
+        raise ValueError(f"logistic_fit: {h.size} thicknesses but {y.size} outcomes")
     if not np.all((y == 0) | (y == 1)):
         raise ValueError("logistic_fit: outcomes must be 0 (at rest) or 1 (flowing)")
     n_flow = int(y.sum())
     out = {"n": int(h.size), "n_flowing": n_flow}
-    if n_flow in (0, h.size) or np.unique(h).size < 2:
+    if n_flow in (0, h.size) or np.unique(h).size < 2 or h.size < 3:
         return {**out, "h50": math.nan, "h50_se": math.nan, "s": math.nan, "s_se": math.nan, "a": math.nan,
                 "b": math.nan, "cov": [[math.nan] * 2] * 2, "separated": False, "converged": False,
-                "note": "all flowing" if n_flow == h.size else "none flowing" if n_flow == 0 else "one thickness"}
+                "note": "all flowing" if n_flow == h.size else "none flowing" if n_flow == 0
+                else "fewer than 3 outcomes" if h.size < 3 else "one thickness"}
     centre, scale = float(np.mean(h)), float(np.std(h)) or 1.0
     X = np.column_stack([np.ones_like(h), (h - centre) / scale])
     beta = np.zeros(2)

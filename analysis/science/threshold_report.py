@@ -1,0 +1,223 @@
+"""The threshold report: outcomes -> P(flow) tables, h_stop / h_start per angle, Pouliquen's law,
+the flow rule on the Figure 3 plateaus and steady calibration flows, and the figure.
+
+Outputs (keys of ``paths`` in :func:`write_report`; docs/threshold.md says what each holds):
+cases, points, thresholds, flow_rule_cases (CSV), fits (JSON), summary (Markdown), figure (PNG).
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from analysis.post.threshold import read_outcomes, write_csv
+from analysis.science import threshold as thr
+
+LABEL = {"stop": "h_stop", "start": "h_start"}
+
+
+def _read_csv(path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def points_table(rows: list[dict]) -> list[dict]:
+    """P(flow) per (protocol, theta, nominal h): counts, fraction, binomial standard error."""
+    out = []
+    keys = sorted({(r["protocol"], r["theta"], r["h_d"]) for r in rows})
+    for protocol, theta, h_d in keys:
+        sel = [r for r in rows if (r["protocol"], r["theta"], r["h_d"]) == (protocol, theta, h_d)]
+        n, k = len(sel), sum(int(r["flowing"]) for r in sel)
+        p = k / n
+        out.append({"protocol": protocol, "theta": theta, "h_d": h_d, "n": n, "n_flowing": k, "p_flow": p,
+                    "p_flow_se": math.sqrt(p * (1 - p) / n),
+                    "h_measured_mean_d": float(np.mean([r["h_measured_d"] for r in sel])),
+                    "seeds": " ".join(str(r["seed"]) for r in sorted(sel, key=lambda r: r["seed"]))})
+    return out
+
+
+def thresholds_table(rows: list[dict]) -> list[dict]:
+    """The logistic fit of flowing against the nominal thickness h_d, per (protocol, theta).
+
+    h_d is the grains' area per unit width over 0.80 (analysis.dem.packing.NU_SETTLED_GUESS): the
+    mass per unit area, exact; the thickness measured on the settled layer (h_measured_d, recorded)
+    agrees within 0.3 d from 4 d up, and overestimates thinner layers (its bulk fraction is taken
+    from the middle half of a layer two or three grains thick)."""
+    out = []
+    for protocol, theta in sorted({(r["protocol"], r["theta"]) for r in rows}):
+        sel = [r for r in rows if (r["protocol"], r["theta"]) == (protocol, theta)]
+        fit = thr.logistic_fit([r["h_d"] for r in sel], [int(r["flowing"]) for r in sel])
+        out.append({"protocol": protocol, "threshold": LABEL[protocol], "theta": theta, "n": fit["n"],
+                    "n_flowing": fit["n_flowing"], "h50_d": fit["h50"], "h50_se_d": fit["h50_se"],
+                    "width_d": fit["s"], "width_se_d": fit["s_se"], "separated": fit["separated"],
+                    "converged": fit["converged"], "note": fit["note"]})
+    return out
+
+
+def _pouliquen(thresholds: list[dict], protocol: str) -> dict | None:
+    sel = [t for t in thresholds if t["protocol"] == protocol and math.isfinite(t["h50_d"])]
+    if len(sel) < 4:
+        return None
+    return thr.pouliquen_fit([t["theta"] for t in sel], [t["h50_d"] for t in sel], [t["h50_se_d"] for t in sel])
+
+
+def steady_flows(fig3_rows: list[dict], calibration_rows: list[dict], d: float, g: float) -> list[dict]:
+    """The steady flows of the flow rule: Figure 3 plateaus (seed means of the velocity at the
+    end of each run, followed until steady; nominal h = h_d d) and the steady calibration flows
+    (v_COM over the steady window); both at the nominal thickness h = h_d d, as the thresholds."""
+    out = []
+    for r in fig3_rows:
+        h = float(r["h_d"]) * d
+        u, se = float(r["v_dem_end_mean"]), float(r["v_dem_end_sem"])
+        out.append({"source": "fig3_ensemble.csv", "scene": r["scene"], "case": r["group"], "theta": float(r["theta"]),
+                    "h_d": float(r["h_d"]), "h_m": h, "thickness": "nominal", "u": u, "u_se": se,
+                    "n_seeds": int(r["n_seeds"])})
+    for r in calibration_rows:
+        h = float(r["h_d"]) * d
+        out.append({"source": "calibration_cases.csv", "scene": r["scene"], "case": r["case"], "theta": float(r["theta"]),
+                    "h_d": float(r["h_d"]), "h_m": h, "thickness": "nominal", "u": float(r["v_com_final"]),
+                    "u_se": float(r["v_com_time_sem"]), "n_seeds": 1})
+    for f in out:
+        f["Fr"] = float(thr.froude(f["u"], f["h_m"], f["theta"], g))
+        f["Fr_se"] = float(thr.froude(f["u_se"], f["h_m"], f["theta"], g))
+    return out
+
+
+def flow_rule(flows: list[dict], pq_stop: dict) -> tuple[dict, list[dict]]:
+    """The flow-rule fit and the table of every flow's h / h_stop (with its error from Pouliquen's
+    covariance, by the delta method on log h_stop)."""
+    fit = thr.flow_rule_fit([f["h_d"] for f in flows], [f["theta"] for f in flows], [f["Fr"] for f in flows],
+                            [f["Fr_se"] for f in flows], pq_stop)
+    p = np.array([pq_stop["theta1"], pq_stop["theta2"], pq_stop["L"]])
+    cov = np.asarray(pq_stop["cov"])
+    table = []
+    for f, x, used in zip(flows, fit["h_over_hstop"], fit["used"]):
+        h_stop = float(thr.pouliquen_h(f["theta"], *p))
+        grad = np.array([(thr.pouliquen_h(f["theta"], *(p + e)) - thr.pouliquen_h(f["theta"], *(p - e))) / (2 * e[i])
+                         for i, e in enumerate(np.diag(1e-4 * np.maximum(np.abs(p), 1e-3)))])
+        h_stop_se = float(math.sqrt(max(grad @ cov @ grad, 0.0)))
+        table.append({**{k: f[k] for k in ("source", "scene", "case", "theta", "h_d", "thickness", "n_seeds",
+                                           "u", "u_se", "Fr", "Fr_se")},
+                      "h_stop_d": h_stop, "h_stop_se_d": h_stop_se, "h_over_hstop": x,
+                      "h_over_hstop_se": x * h_stop_se / h_stop, "in_fit": bool(used),
+                      "Fr_rule": fit["beta"] * x - fit["Gamma"],
+                      "regime": "h >= 3 h_stop" if used else "h < 3 h_stop (near the threshold)"})
+    return fit, table
+
+
+def figure(points, thresholds, fits, flow_table, path) -> None:
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(10, 8))
+    for ax, protocol in zip(axes[0], ("stop", "start")):
+        for theta in sorted({p["theta"] for p in points if p["protocol"] == protocol}):
+            sel = sorted((p for p in points if p["protocol"] == protocol and p["theta"] == theta),
+                         key=lambda p: p["h_d"])
+            ax.errorbar([p["h_d"] for p in sel], [p["p_flow"] for p in sel],
+                               yerr=[p["p_flow_se"] for p in sel], marker="o", capsize=2, label=f"{theta:g}°")
+        ax.set(xlabel="h [d] (nominal: grain area per width / 0.80)", ylabel="P(flowing)",
+               title=f"{LABEL[protocol]}: {'from a flow at theta_prep' if protocol == 'stop' else 'tilted from rest'}")
+        ax.legend(fontsize=8)
+    ax = axes[1, 0]
+    for protocol, marker in (("stop", "o"), ("start", "s")):
+        sel = [t for t in thresholds if t["protocol"] == protocol and math.isfinite(t["h50_d"])]
+        ax.errorbar([t["theta"] for t in sel], [t["h50_d"] for t in sel], yerr=[t["h50_se_d"] for t in sel],
+                    ls="none", marker=marker, capsize=2, label=LABEL[protocol])
+        pq = fits.get(f"pouliquen_{protocol}")
+        if pq:
+            th = np.linspace(pq["theta1"] + 0.3, max(t["theta"] for t in sel) + 1, 200)
+            ax.plot(th, thr.pouliquen_h(th, pq["theta1"], pq["theta2"], pq["L"]), "-",
+                    label=f"Pouliquen fit, {LABEL[protocol]}")
+    ax.set(xlabel="theta [deg]", ylabel="threshold thickness [d]", yscale="log")
+    ax.legend(fontsize=8)
+    ax = axes[1, 1]
+    if flow_table:
+        for used, marker in ((True, "o"), (False, "x")):
+            sel = [f for f in flow_table if f["in_fit"] is used]
+            ax.errorbar([f["h_over_hstop"] for f in sel], [f["Fr"] for f in sel],
+                        xerr=[f["h_over_hstop_se"] for f in sel], yerr=[f["Fr_se"] for f in sel], ls="none",
+                        marker=marker, capsize=2, label="fitted (h ≥ 3 h_stop)" if used else "h < 3 h_stop")
+        rule = fits["flow_rule"]
+        x = np.linspace(0, max(f["h_over_hstop"] for f in flow_table) * 1.05, 50)
+        ax.plot(x, rule["beta"] * x - rule["Gamma"], "-", label=f"Fr = {rule['beta']:.3g} h/h_stop − {rule['Gamma']:.3g}")
+        ax.plot(x, thr.POULIQUEN_BETA_GLASS * x, ":", label="Pouliquen (1999), glass beads: 0.136 h/h_stop")
+        ax.set(xlabel="h / h_stop(theta)", ylabel="Fr = u / sqrt(g h cos theta)")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    tmp = Path(path).with_name(f".{Path(path).name}.tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
+
+
+def _md_table(rows, columns, fmt="{:.3g}") -> str:
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    for r in rows:
+        cells = [fmt.format(r[c]) if isinstance(r[c], float) else str(r[c]) for c in columns]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def summary_md(thresholds, fits, flow_table) -> str:
+    parts = ["# Flow thresholds and the flow rule (generated by analysis.science.threshold_report)", "",
+             "Logistic fits of the outcome against the nominal thickness h_d (Firth's penalty; `separated`: "
+             "some h splits the outcomes perfectly, h50 is then bracketed by the data).", "",
+             _md_table(thresholds, ["threshold", "theta", "n", "n_flowing", "h50_d", "h50_se_d", "width_d",
+                                    "separated"]), ""]
+    for protocol in ("stop", "start"):
+        pq = fits.get(f"pouliquen_{protocol}")
+        if pq:
+            parts.append(f"Pouliquen's law for {LABEL[protocol]}: theta1 = {pq['theta1']:.3g} ± {pq['theta1_se']:.2g}°, "
+                         f"theta2 = {pq['theta2']:.3g} ± {pq['theta2_se']:.2g}°, L = {pq['L']:.3g} ± {pq['L_se']:.2g} d "
+                         f"(chi2 = {pq['chi2']:.3g}, dof {pq['dof']}).")
+        else:
+            parts.append(f"Pouliquen's law for {LABEL[protocol]}: not fitted (fewer than 4 angles with a threshold).")
+    rule = fits.get("flow_rule")
+    if rule:
+        parts += ["", f"Flow rule on {rule['n_used']} steady flows with h ≥ 3 h_stop: beta = {rule['beta']:.3g} ± "
+                      f"{rule['beta_se_total']:.2g}, Gamma = {rule['Gamma']:.3g} ± {rule['Gamma_se_total']:.2g} "
+                      f"(errors: the flows' and h_stop's in quadrature; chi2 = {rule['chi2']:.3g}, dof {rule['dof']}); "
+                      f"Pouliquen (1999), glass beads: beta = {thr.POULIQUEN_BETA_GLASS}, Gamma = 0.", "",
+                  _md_table(flow_table, ["source", "case", "theta", "h_d", "h_stop_d", "h_over_hstop", "Fr", "Fr_rule",
+                                         "in_fit"])]
+    return "\n".join(parts) + "\n"
+
+
+def _atomic_text(path, text: str) -> None:
+    tmp = Path(path).with_name(f".{Path(path).name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def write_report(outcome_paths, fig3_csv, calibration_csv, paths: dict, d: float | None = None,
+                 g: float | None = None) -> dict:
+    """Every output of the report (``paths``: cases, points, thresholds, flow_rule_cases, fits,
+    summary, figure); returns the fits.  ``d`` [m] and ``g`` [m/s^2]: the runs' own by default."""
+    rows = read_outcomes(outcome_paths)
+    if not rows:
+        raise ValueError("threshold report: no outcomes")
+    first = json.loads(Path(outcome_paths[0]).read_text())
+    d, g = d or float(first["d"]), g or float(first["g"])
+    rows.sort(key=lambda r: (r["protocol"], r["theta"], r["h_d"], r["seed"]))
+    points, thresholds = points_table(rows), thresholds_table(rows)
+    fits: dict = {"pouliquen_stop": _pouliquen(thresholds, "stop"), "pouliquen_start": _pouliquen(thresholds, "start")}
+    flow_table: list[dict] = []
+    if fits["pouliquen_stop"]:
+        flows = steady_flows(_read_csv(fig3_csv), _read_csv(calibration_csv), d, g)
+        fits["flow_rule"], flow_table = flow_rule(flows, fits["pouliquen_stop"])
+        fits["flow_rule"] = {k: v for k, v in fits["flow_rule"].items() if k not in ("h_over_hstop", "used")}
+    fits["pouliquen_beta_glass"] = thr.POULIQUEN_BETA_GLASS
+    fits["n_runs"] = len(rows)
+    fits["lammps_loop_s_total"] = float(sum(r["loop_s"] for r in rows))
+    write_csv(rows, paths["cases"])
+    write_csv(points, paths["points"])
+    write_csv(thresholds, paths["thresholds"])
+    write_csv(flow_table, paths["flow_rule_cases"], columns=list(flow_table[0]) if flow_table else ["source"])
+    _atomic_text(paths["fits"], json.dumps(fits, indent=1, sort_keys=True) + "\n")
+    _atomic_text(paths["summary"], summary_md(thresholds, fits, flow_table))
+    figure(points, thresholds, fits, flow_table, paths["figure"])
+    return fits
