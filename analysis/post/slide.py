@@ -26,8 +26,8 @@ valley floor.  Definitions, stated once (``docs/slide.md``):
   never does.
 * **strata**: each grain's height in the released layer, normal to the slope (n); strata_rho is
   the Spearman rank correlation of n with the grain's final height above the glued surface over
-  the deposit (1: the layer's vertical order kept); order_rho that of the released downslope
-  position with the final x (1: the front stays in front).
+  the deposit (1: the layer's vertical order kept); order_rho that of the released x with the
+  final x (1: the front stays in front).
 """
 from __future__ import annotations
 
@@ -41,6 +41,7 @@ from analysis.dem.decks import time_step
 from analysis.dem.lammps_output import read_ave_time
 from analysis.dem.packing import TYPE_BASE, TYPE_FLOW
 from analysis.dem.slide import SERIES, TYPE_GATE, WALL_FACE_D
+from analysis.dem.slide_cost import predicted_cpu_seconds
 from analysis.post import h5io
 from analysis.post.deposit import DepositError, foot_angle, read_frame, surface_profile
 from analysis.scenes import SlideCase
@@ -158,7 +159,7 @@ def measure(release: dict, final: dict, d: float, H: float, theta: float, x_end_
         "detached_fraction": fin["n_detached"] / fin["ids"].size, "x_furthest_grain": fin["x_max"],
         "slope_fraction": grains_on_slope / max(1, int(np.count_nonzero(kf))),
         "strata_rho": _spearman(out["grain_n_release"][kf], fin["height"][kf]),
-        "order_rho": _spearman(out["grain_s_release"][kf], fin["x"][kf]),
+        "order_rho": _spearman(rel["x"][idx][kf], fin["x"][kf]),
     }
     out["metrics"] = metrics
     return out
@@ -182,9 +183,11 @@ METRIC_VARIABLES = {
     "detached_fraction": ("1", "n_detached / n_grains"), "x_furthest_grain": ("m", "right edge of the furthest grain"),
     "slope_fraction": ("1", "deposit grains left on the slope (x < x_foot)"),
     "strata_rho": ("1", "Spearman rho, released height in the layer vs final height above the surface"),
-    "order_rho": ("1", "Spearman rho, released downslope position vs final x"),
+    "order_rho": ("1", "Spearman rho, released x vs final x"),
     "t_foot": ("s", "time the COM crosses the foot"), "ke_foot": ("J/kg", "kinetic energy per unit mass then"),
     "y_com_foot": ("m", "COM height then"), "ke_max": ("J/kg", "largest kinetic energy per unit mass"),
+    "cpu_predicted_s": ("s", "CPU time predicted by analysis.dem.slide_cost"),
+    "simulated_predicted_s": ("s", "simulated time (fill + slide) predicted by analysis.dem.slide_cost"),
 }
 
 SLIDE_VARIABLES = {
@@ -231,7 +234,9 @@ def write_slide_deposit(case: SlideCase, raw_dir, out_path) -> dict:
         "grain_in_deposit": fin["keep"].astype(np.int8),
     }
     attrs = case.attributes()
-    facts = {**res["metrics"], "t_foot": t_foot, "ke_foot": ke_foot, "y_com_foot": y_foot,
+    predicted = predicted_cpu_seconds(case)
+    facts = {**res["metrics"], "cpu_predicted_s": predicted["cpu_s"], "simulated_predicted_s": predicted["simulated_s"],
+             "t_foot": t_foot, "ke_foot": ke_foot, "y_com_foot": y_foot,
              "ke_max": float(np.max(series["ke_per_mass"])),
              "dt": time_step(case.material, case.numerics), "loop_s": run["loop_s"], "steps": run["steps"],
              "atoms": run["atoms"], "lammps_version": run["lammps_version"], "ranks": run["ranks"],

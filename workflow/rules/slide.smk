@@ -14,7 +14,8 @@ SLIDE_CODE = [Path(workflow.basedir) / "analysis" / "dem" / name
               for name in ("slide.py", "decks.py", "contact.py", "packing.py")]
 SLIDE_DEPOSITS = [f"results/slide/{s}/{n}/deposit.h5" for s, n in SLIDES]
 SLIDE_TARGETS = ([f"results/slide_summary/{name}" for name in ("summary.csv", "summary.md", "cases.csv", "slide.png",
-                                                                 "deposits.png", "series.png", "paper_rows.md")]
+                                                                 "deposits.png", "series.png", "paper_rows.md",
+                                                                 "paper_rows.csv", "fits.json")]
                  if SLIDES else [])
 
 
@@ -106,6 +107,8 @@ rule slide_summary:
         pictures="results/slide_summary/deposits.png",
         series="results/slide_summary/series.png",
         paper_rows="results/slide_summary/paper_rows.md",
+        paper_rows_csv="results/slide_summary/paper_rows.csv",
+        fits="results/slide_summary/fits.json",
     conda:
         "../envs/longrunout.yaml"
     log:

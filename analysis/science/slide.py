@@ -1,0 +1,250 @@
+"""Finite slides: ensembles over seeds, the runout decomposition against the 2-D Eqs. 22-24.
+
+Every length is in grain diameters d and every energy per unit mass in g d in the tables.
+Statistics: mean +- t_{n-1} sem over the seeds of each (scene, H_d, theta) group
+(:mod:`analysis.science.ensemble`); the volume trends are least-squares lines of ln y on
+ln A over every run of one angle, their slopes with Student-t intervals on n - 2 degrees of
+freedom (:func:`loglog_fit`); a slope whose interval holds 0 is "not resolved".
+
+The paper's statements tested (``paper_rows``):
+
+* Eq. 22 in 2-D (theory.spread_length_2d, shape "symmetric"): R_f = (A / tan alpha)^(1/2), with
+  the deposit's own area A_f and foot angle alpha_fit; so R_f grows as A^(1/2) at a fixed foot angle;
+* the foot angle independent of the volume for large slides (Campbell et al. 1995, 1.5 deg);
+* Eq. 23: L = R_i + L_COM + R_f (an identity of the measured lengths, docs/slide.md), with the
+  paper's estimate R_i = (H - H_COM) / tan(theta) (H_COM the released COM height);
+* Eq. 24 in 2-D (theory.runout_2d): R_i + L_COM ~ H / mu0 and L = H / mu0 + R_f(A), with the
+  project's calibrated mu0 (docs/default_run/rheology.json) and the deposit's foot angle;
+* strata order preserved (Campbell et al. 1995);
+* the foot angle set by the energy per unit mass rather than the geometry (the paper's conjecture):
+  the slope of alpha on ln(energy per unit mass at the foot of the slope), over every run.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+import theory
+from analysis.post.h5io import atomic_path
+from analysis.science.ensemble import T_INTERVAL_NOTE, mean_sem, t_quantile
+from analysis.science.tables import plus_minus, write_table
+
+QUANTITIES = ("A_i_d2", "A_f_d2", "L_d", "heim_ratio", "R_i_d", "L_com_d", "R_f_d", "H_com_d", "alpha_fit_deg",
+              "ke_foot_gd", "ke_foot_gH", "R_f_over_eq22", "R_i_over_paper", "RiLcom_over_H_mu0", "L_over_eq24",
+              "strata_rho", "order_rho", "slope_fraction", "detached_fraction", "stop_time", "loop_s", "n_grains",
+              "atoms")
+CASE_COLUMNS = ("scene", "case", "H_d", "theta", "seed", "n_grains", "atoms", "A_i_d2", "A_f_d2", "L_d", "heim_ratio",
+                "R_i_d", "L_com_d", "R_f_d", "H_com_d", "alpha_fit_deg", "alpha_fit_bins", "ke_foot_gd", "t_foot",
+                "R_f_over_eq22", "R_i_over_paper", "RiLcom_over_H_mu0", "L_over_eq24", "strata_rho", "order_rho",
+                "slope_fraction", "detached_fraction", "fill_time", "stop_time", "simulated_predicted_s", "steps",
+                "loop_s", "cpu_predicted_s", "max_overlap_d_measured")
+
+
+def read_case(path, mu0: float) -> dict:
+    """One deposit.h5 as a flat row: parameters, metrics, arrays and the derived ratios (lengths in d)."""
+    with h5py.File(path, "r") as f:
+        row = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+        row = {k: (v.item() if hasattr(v, "item") else v) for k, v in row.items()}
+        for name in ("time", "x_com", "front", "x", "surface", "h", "grain_x", "grain_y", "grain_radius",
+                     "grain_n_release", "grain_in_deposit"):
+            row[f"arr_{name}"] = f[name][:]
+    d, g = float(row["d"]), float(row["g"])
+    for k in ("L", "R_i", "L_com", "R_f", "H_com", "toe", "x_foot", "H"):
+        row[f"{k}_d"] = float(row[k]) / d
+    row["A_i_d2"], row["A_f_d2"] = float(row["A_i"]) / d**2, float(row["A_f"]) / d**2
+    row["ke_foot_gd"] = float(row["ke_foot"]) / (g * d)
+    row["ke_foot_gH"] = float(row["ke_foot"]) / (g * float(row["H"]))
+    alpha = float(row["alpha_fit_deg"])
+    ok = math.isfinite(alpha) and alpha > 0
+    r_eq22 = float(theory.spread_length_2d(row["A_f"], alpha, "symmetric")) if ok else math.nan
+    row["R_f_eq22_d"] = r_eq22 / d
+    row["R_f_over_eq22"] = float(row["R_f"]) / r_eq22 if ok else math.nan
+    H_com_i = float(row["y_com_i"])  # released COM height above the valley floor
+    row["R_i_over_paper"] = float(row["R_i"]) / ((float(row["H"]) - H_com_i) / math.tan(math.radians(row["theta"])))
+    row["RiLcom_over_H_mu0"] = (float(row["R_i"]) + float(row["L_com"])) / (float(row["H"]) / mu0)
+    L24 = float(theory.runout_2d(row["H"], row["A_f"], mu0=mu0, alpha_thr=alpha).L) if ok else math.nan
+    row["L_over_eq24"] = float(row["L"]) / L24 if ok else math.nan
+    row["path"] = str(path)
+    return row
+
+
+def ensembles(rows: list[dict]) -> list[dict]:
+    """One row per (scene, H_d, theta): n seeds, mean, sem and t-interval of :data:`QUANTITIES`."""
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        groups.setdefault((r["scene"], float(r["H_d"]), float(r["theta"])), []).append(r)
+    out = []
+    for (scene, H_d, theta), rs in sorted(groups.items(), key=lambda kv: (kv[0][2], kv[0][1], kv[0][0])):
+        row = {"scene": scene, "H_d": H_d, "theta": theta, "n_seeds": len(rs),
+               "thickness_ratio": float(rs[0]["thickness_ratio"])}
+        for q in QUANTITIES:
+            s = mean_sem([r[q] for r in rs])
+            row[f"{q}_mean"], row[f"{q}_sem"], row[f"{q}_ci"] = s["mean"], s["sem"], s["ci"]
+        out.append(row)
+    return out
+
+
+def loglog_fit(xs, ys) -> dict:
+    """Least-squares ln y = c + p ln x over the finite positive pairs: slope p with its 95 %
+    Student-t interval (n - 2 dof), prefactor exp(c); NaN with fewer than 3 points or one x."""
+    pts = [(float(x), float(y)) for x, y in zip(xs, ys) if math.isfinite(x) and math.isfinite(y) and x > 0 and y > 0]
+    n = len(pts)
+    nan = float("nan")
+    if n < 3 or len({p[0] for p in pts}) < 2:
+        return {"n": n, "slope": nan, "slope_ci": nan, "prefactor": nan}
+    x, y = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
+    X = np.column_stack([np.ones(n), x])
+    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    resid = y - X @ coef
+    cov = np.linalg.inv(X.T @ X) * float(resid @ resid) / (n - 2)
+    return {"n": n, "slope": float(coef[1]), "slope_ci": float(t_quantile(n - 2) * math.sqrt(cov[1, 1])),
+            "prefactor": float(math.exp(coef[0]))}
+
+
+def linear_fit(xs, ys) -> dict:
+    """Least-squares y = c + p x over the finite pairs: slope p with its 95 % Student-t interval."""
+    pts = [(float(x), float(y)) for x, y in zip(xs, ys) if math.isfinite(x) and math.isfinite(y)]
+    n = len(pts)
+    if n < 3 or len({p[0] for p in pts}) < 2:
+        return {"n": n, "slope": float("nan"), "slope_ci": float("nan")}
+    x, y = np.array([p[0] for p in pts]), np.array([p[1] for p in pts])
+    X = np.column_stack([np.ones(n), x])
+    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    resid = y - X @ coef
+    cov = np.linalg.inv(X.T @ X) * float(resid @ resid) / (n - 2)
+    return {"n": n, "slope": float(coef[1]), "slope_ci": float(t_quantile(n - 2) * math.sqrt(cov[1, 1]))}
+
+
+def resolved(value: float, half: float) -> str:
+    """'resolved' when the interval value +- half excludes 0, else 'not resolved'."""
+    if not (math.isfinite(value) and math.isfinite(half)):
+        return "not resolved"
+    return "resolved" if abs(value) > half else "not resolved"
+
+
+def volume_trends(rows: list[dict]) -> list[dict]:
+    """Per angle with two volumes or more: slopes of ln(y) on ln(A_i) for the lengths (y = L_COM, R_f,
+    R_i, L) and for the same lengths over H (0 = no volume effect at the fixed geometry), H/L, alpha."""
+    out = []
+    for theta in sorted({float(r["theta"]) for r in rows}):
+        sub = [r for r in rows if float(r["theta"]) == theta]
+        if len({r["H_d"] for r in sub}) < 2:
+            continue
+        A = [r["A_i_d2"] for r in sub]
+        row = {"theta": theta, "n_runs": len(sub), "A_min_d2": min(A), "A_max_d2": max(A)}
+        for q in ("L_com_d", "R_f_d", "R_i_d", "L_d", "heim_ratio", "alpha_fit_deg"):
+            fit = loglog_fit(A, [r[q] for r in sub])
+            row[f"{q}_exp"], row[f"{q}_exp_ci"] = fit["slope"], fit["slope_ci"]
+        for q in ("L_com_d", "R_f_d", "R_i_d", "L_d"):
+            fit = loglog_fit(A, [r[q] / r["H_d"] for r in sub])
+            row[f"{q}_over_H_exp"], row[f"{q}_over_H_exp_ci"] = fit["slope"], fit["slope_ci"]
+        out.append(row)
+    return out
+
+
+def _pm_row(claim: str, paper: str, stat: dict, verdict: str) -> dict:
+    return {"paper says": claim, "paper's value": paper, "measured": plus_minus(stat["mean"], stat["ci"]),
+            "n": stat["n"], "verdict": verdict}
+
+
+def _within(stat: dict, target: float) -> str:
+    if stat["n"] < 2 or not math.isfinite(stat["ci"]):
+        return "not resolved (one run)"
+    return ("consistent" if abs(stat["mean"] - target) <= stat["ci"] else
+            ("measured above" if stat["mean"] > target else "measured below"))
+
+
+def paper_rows(rows: list[dict], trends: list[dict], mu0: float) -> list[dict]:
+    """The "paper says -> measured" rows for Eqs. 22-24 and the deposit's shape (module docstring)."""
+    out = []
+    s = mean_sem([r["R_f_over_eq22"] for r in rows])
+    out.append(_pm_row("Eq. 22 (2-D, symmetric triangle): R_f = (A_f / tan α)^½, α the distal foot angle",
+                       "R_f / (A_f/tan α)^½ = 1", s, _within(s, 1.0)))
+    for t in trends:
+        e = {"mean": t["R_f_d_exp"], "ci": t["R_f_d_exp_ci"], "n": t["n_runs"]}
+        out.append(_pm_row(f"Eq. 22 at a fixed foot angle: R_f ∝ A^½ (θ = {t['theta']:g}°, A = "
+                           f"{t['A_min_d2']:.0f}–{t['A_max_d2']:.0f} d²)", "exponent 0.5", e, _within(e, 0.5)))
+        a = {"mean": t["alpha_fit_deg_exp"], "ci": t["alpha_fit_deg_exp_ci"], "n": t["n_runs"]}
+        out.append(_pm_row(f"α independent of the volume for large slides (Campbell et al. 1995), θ = {t['theta']:g}°",
+                           "d ln α / d ln A = 0", a, _within(a, 0.0)))
+    s = mean_sem([r["R_i_over_paper"] for r in rows])
+    out.append(_pm_row("Eq. 23: R_i = (H − H_COM)/tan θ", "ratio 1", s, _within(s, 1.0)))
+    s = mean_sem([r["RiLcom_over_H_mu0"] for r in rows])
+    out.append(_pm_row(f"Eq. 24: R_i + L_COM ≈ H/μ₀ (μ₀ = {mu0:.3g}, the project's calibration)", "ratio 1", s,
+                       _within(s, 1.0)))
+    s = mean_sem([r["L_over_eq24"] for r in rows])
+    out.append(_pm_row("Eq. 24 (2-D): L = H/μ₀ + (A_f/tan α)^½", "ratio 1", s, _within(s, 1.0)))
+    s = mean_sem([r["strata_rho"] for r in rows])
+    out.append(_pm_row("strata order preserved (Campbell et al. 1995)", "rank correlation ρ = 1", s, _within(s, 1.0)))
+    fit = linear_fit([math.log(r["ke_foot_gd"]) if r["ke_foot_gd"] > 0 else math.nan for r in rows],
+                     [r["alpha_fit_deg"] for r in rows])
+    e = {"mean": fit["slope"], "ci": fit["slope_ci"], "n": fit["n"]}
+    out.append(_pm_row("α set by the energy per unit mass (the paper's conjecture): dα/d ln ε_foot over every run",
+                       "≠ 0 (a trend)", e, resolved(fit["slope"], fit["slope_ci"])))
+    return out
+
+
+def summarize_slides(deposits, rheology_json, outputs) -> dict:
+    """deposit.h5 files (every slide scene) and the calibrated rheology -> the ensemble table (CSV +
+    Markdown), the case table, the paper rows (CSV + Markdown), the headline numbers (JSON) and the
+    figures (``outputs``: summary, md, cases, paper_rows, paper_rows_csv, fits, figure, pictures,
+    series paths)."""
+    from analysis.science import slide_figures
+
+    mu0 = float(json.loads(Path(rheology_json).read_text())["mu0"])
+    rows = [read_case(p, mu0) for p in deposits]
+    if not rows:
+        raise ValueError("slide_summary: no deposits (the config has no slide cases)")
+    ens = ensembles(rows)
+    trends = volume_trends(rows)
+    write_table([{k: r.get(k) for k in CASE_COLUMNS} for r in rows], csv_path=outputs.cases)
+    md_rows = [{"θ [°]": e["theta"], "H [d]": e["H_d"], "seeds": e["n_seeds"], "A [d²]": f"{e['A_i_d2_mean']:.0f}",
+                "L_COM [d]": plus_minus(e["L_com_d_mean"], e["L_com_d_ci"]),
+                "R_f [d]": plus_minus(e["R_f_d_mean"], e["R_f_d_ci"]),
+                "H/L": plus_minus(e["heim_ratio_mean"], e["heim_ratio_ci"]),
+                "α [°]": plus_minus(e["alpha_fit_deg_mean"], e["alpha_fit_deg_ci"]),
+                "ε_foot [g d]": plus_minus(e["ke_foot_gd_mean"], e["ke_foot_gd_ci"]),
+                "strata ρ": plus_minus(e["strata_rho_mean"], e["strata_rho_ci"])} for e in ens]
+    notes = ["# Finite slides: the runout decomposition against the volume", "",
+             "DEM: a layer covering a glued slope from its top at height H down to the valley, released and run "
+             "until at rest (docs/slide.md). Lengths in grain diameters d, ε_foot the kinetic energy per unit "
+             "mass when the COM crosses the foot of the slope, in g d. Mean ± 95 % Student-t interval over "
+             "seeds. " + T_INTERVAL_NOTE, ""]
+    for t in trends:
+        notes.append(f"- θ = {t['theta']:g}°, {t['n_runs']} runs, A = {t['A_min_d2']:.0f}–{t['A_max_d2']:.0f} d²: "
+                     f"d ln/d ln A of L_COM/H {plus_minus(t['L_com_d_over_H_exp'], t['L_com_d_over_H_exp_ci'])} "
+                     f"({resolved(t['L_com_d_over_H_exp'], t['L_com_d_over_H_exp_ci'])}), R_f/H "
+                     f"{plus_minus(t['R_f_d_over_H_exp'], t['R_f_d_over_H_exp_ci'])} "
+                     f"({resolved(t['R_f_d_over_H_exp'], t['R_f_d_over_H_exp_ci'])}), L/H "
+                     f"{plus_minus(t['L_d_over_H_exp'], t['L_d_over_H_exp_ci'])} "
+                     f"({resolved(t['L_d_over_H_exp'], t['L_d_over_H_exp_ci'])}); of α "
+                     f"{plus_minus(t['alpha_fit_deg_exp'], t['alpha_fit_deg_exp_ci'])} "
+                     f"({resolved(t['alpha_fit_deg_exp'], t['alpha_fit_deg_exp_ci'])}). At the fixed geometry "
+                     f"every length ∝ H without a volume effect: a resolved slope is a volume effect.")
+    write_table(ens, csv_path=outputs.summary, md_path=outputs.md, notes=notes, md_rows=md_rows)
+    prow = paper_rows(rows, trends, mu0)
+    write_table(prow, csv_path=outputs.paper_rows_csv, md_path=outputs.paper_rows,
+                notes=["# Finite slides: paper says → measured (Eqs. 22–24)", "",
+                       "Ratios: mean ± 95 % Student-t interval over every run; exponents and slopes: least-squares "
+                       "fits over every run with their 95 % t intervals (n − 2 dof). 'consistent' = the paper's "
+                       "value inside the interval; 'not resolved' = the interval holds 0.", ""])
+    fits = {"mu0": mu0, "cases": len(rows), "groups": len(ens), "trends": trends,
+            "grains_max": max(int(r["n_grains"]) for r in rows), "atoms_max": max(int(r["atoms"]) for r in rows),
+            "loop_s_total": sum(float(r["loop_s"]) for r in rows),
+            "loop_s_max": max(float(r["loop_s"]) for r in rows),
+            "cpu_over_predicted": mean_sem([float(r["loop_s"]) / float(r["cpu_predicted_s"]) for r in rows]),
+            "A_min_d2": min(r["A_i_d2"] for r in rows), "A_max_d2": max(r["A_i_d2"] for r in rows),
+            "strata_rho": mean_sem([r["strata_rho"] for r in rows]),
+            "slope_fraction": mean_sem([r["slope_fraction"] for r in rows]),
+            "alpha_vs_ln_ke_foot": linear_fit([math.log(r["ke_foot_gd"]) if r["ke_foot_gd"] > 0 else math.nan
+                                               for r in rows], [r["alpha_fit_deg"] for r in rows])}
+    with atomic_path(outputs.fits) as tmp:
+        Path(tmp).write_text(json.dumps(fits, indent=1, sort_keys=True, default=float) + "\n")
+    slide_figures.figure(rows, ens, outputs.figure)
+    slide_figures.deposit_pictures(rows, outputs.pictures)
+    slide_figures.series_figure(rows, outputs.series)
+    return fits

@@ -1,0 +1,136 @@
+"""Figures of the finite slides: the runout decomposition, the deposits (strata), the series."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from analysis.post.h5io import atomic_path
+
+
+def _save(fig, path) -> None:
+    import matplotlib.pyplot as plt
+
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, format=Path(path).suffix.lstrip(".") or "png")
+    plt.close(fig)
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def figure(rows: list[dict], ens: list[dict], path) -> None:
+    """Four panels: L_COM, R_f, R_i against A (per angle, mean +- 95 % interval); H/L against A;
+    the foot angle against the energy per unit mass at the foot; R_f against the 2-D Eq. 22."""
+    plt = _plt()
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
+    thetas = sorted({e["theta"] for e in ens})
+    colours = dict(zip(thetas, plt.rcParams["axes.prop_cycle"].by_key()["color"]))
+    ax = axes[0, 0]
+    for theta in thetas:
+        sub = sorted((e for e in ens if e["theta"] == theta), key=lambda e: e["A_i_d2_mean"])
+        A = [e["A_i_d2_mean"] for e in sub]
+        for q, marker, label in (("L_com_d", "o", "L_COM"), ("R_f_d", "s", "R_f"), ("R_i_d", "^", "R_i")):
+            ax.errorbar(A, [e[f"{q}_mean"] for e in sub], yerr=[np.nan_to_num(e[f"{q}_ci"]) for e in sub],
+                        fmt=marker + "-", color=colours[theta], capsize=3, ms=5,
+                        label=f"{label}, θ = {theta:g}°" if len(thetas) < 3 or label == "R_f" else None,
+                        mfc="none" if q == "R_i_d" else None)
+    A_all = np.array([r["A_i_d2"] for r in rows])
+    a_line = np.geomspace(A_all.min() * 0.8, A_all.max() * 1.25, 50)
+    ax.plot(a_line, a_line**0.5, "k:", label="∝ A^½ (fixed geometry, no volume effect)")
+    ax.set(xscale="log", yscale="log", xlabel="cross-section area A [d²]", ylabel="length [d]",
+           title="runout decomposition (Eq. 23): L_COM ○, R_f □, R_i △")
+    ax.legend(fontsize=7)
+    ax = axes[0, 1]
+    for theta in thetas:
+        sub = sorted((e for e in ens if e["theta"] == theta), key=lambda e: e["A_i_d2_mean"])
+        ax.errorbar([e["A_i_d2_mean"] for e in sub], [e["heim_ratio_mean"] for e in sub],
+                    yerr=[np.nan_to_num(e["heim_ratio_ci"]) for e in sub], fmt="o-", capsize=3,
+                    color=colours[theta], label=f"θ = {theta:g}°")
+    ax.set(xscale="log", xlabel="A [d²]", ylabel="H/L", title="Heim's ratio against the volume")
+    ax.legend(fontsize=7)
+    ax = axes[1, 0]
+    for theta in thetas:
+        sub = [r for r in rows if float(r["theta"]) == theta]
+        sc = ax.scatter([r["ke_foot_gd"] for r in sub], [r["alpha_fit_deg"] for r in sub], color=colours[theta],
+                        s=[12 + 30 * np.log10(r["A_i_d2"] / A_all.min() + 1) for r in sub], label=f"θ = {theta:g}°",
+                        alpha=0.8)
+    del sc
+    ax.set(xscale="log", xlabel="kinetic energy per unit mass at the foot of the slope ε_foot [g d]",
+           ylabel="foot angle α [deg] (distal fit)", title="foot angle against energy per unit mass (size ∝ log A)")
+    ax.legend(fontsize=7)
+    ax = axes[1, 1]
+    for theta in thetas:
+        sub = [r for r in rows if float(r["theta"]) == theta]
+        ax.scatter([r["R_f_eq22_d"] for r in sub], [r["R_f_d"] for r in sub], color=colours[theta],
+                   label=f"θ = {theta:g}°", s=16)
+    lim = np.array([0, max([r["R_f_d"] for r in rows] + [np.nanmax([r["R_f_eq22_d"] for r in rows])]) * 1.1])
+    ax.plot(lim, lim, "k--", label="R_f = (A_f/tan α)^½ (2-D Eq. 22)")
+    ax.set(xlim=lim, ylim=lim, xlabel="(A_f / tan α)^½ [d]", ylabel="measured R_f [d]", title="spread against Eq. 22")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def deposit_pictures(rows: list[dict], path, theta: float | None = None) -> None:
+    """Released position and deposit of the first seed of each slope height at ``theta`` (default:
+    the angle with the most heights), grains coloured by their height in the released layer."""
+    plt = _plt()
+    from matplotlib.collections import EllipseCollection
+
+    if theta is None:
+        counts: dict = {}
+        for r in rows:
+            counts.setdefault(float(r["theta"]), set()).add(r["H_d"])
+        theta = max(counts, key=lambda t: (len(counts[t]), t))
+    first: dict = {}
+    for r in sorted((r for r in rows if float(r["theta"]) == theta), key=lambda r: (r["H_d"], r["seed"])):
+        first.setdefault(r["H_d"], r)
+    fig, axes = plt.subplots(len(first), 1, figsize=(11, 1.2 + 1.5 * len(first)), squeeze=False)
+    ec = None
+    for ax, (H_d, r) in zip(axes[:, 0], sorted(first.items())):
+        H = float(r["H"])
+        x, y, rad = (np.asarray(r[f"arr_{k}"]) / H for k in ("grain_x", "grain_y", "grain_radius"))
+        col = np.asarray(r["arr_grain_n_release"]) / (float(r["thickness_ratio"]) * H)
+        ec = EllipseCollection(2 * rad, 2 * rad, 0, units="xy", offsets=np.column_stack([x, y]),
+                               offset_transform=ax.transData, array=col, cmap="viridis", clim=(0, 1))
+        ax.add_collection(ec)
+        xf = float(r["x_foot"]) / H
+        ax.plot([0, xf, x.max() + 0.3], [1, 0, 0], "k-", lw=0.8)
+        ax.set_xlim(-0.05, max(x.max(), xf) + 0.3)
+        ax.set_ylim(-0.02, 1.05)
+        ax.set_aspect("equal")
+        ax.set_ylabel("y / H")
+        ax.set_title(f"H = {H_d:g} d, A = {r['A_i_d2']:.0f} d²: L_COM = {r['L_com_d']:.0f} d, R_f = {r['R_f_d']:.0f} d, "
+                     f"α = {r['alpha_fit_deg']:.1f}°, strata ρ = {r['strata_rho']:.2f}", fontsize=9, loc="left")
+    axes[-1, 0].set_xlabel(f"x / H from the top of the scarp (θ = {theta:g}°)")
+    fig.colorbar(ec, ax=axes[:, 0].tolist(), label="height in the released layer / its thickness", shrink=0.8)
+    _save(fig, path)
+
+
+def series_figure(rows: list[dict], path) -> None:
+    """COM and front (rightmost grain centre) against time for the first seed of each (H, theta),
+    lengths over H and time over sqrt(H/g); the foot of the slope marked."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    first: dict = {}
+    for r in sorted(rows, key=lambda r: (r["theta"], r["H_d"], r["seed"])):
+        first.setdefault((r["theta"], r["H_d"]), r)
+    for (theta, H_d), r in first.items():
+        H, g = float(r["H"]), float(r["g"])
+        tau = (H / g) ** 0.5
+        t = np.asarray(r["arr_time"]) / tau
+        for ax, key in zip(axes, ("x_com", "front")):
+            ax.plot(t, np.asarray(r[f"arr_{key}"]) / H, lw=1, label=f"θ = {theta:g}°, H = {H_d:g} d")
+    for ax, name in zip(axes, ("COM", "front (rightmost grain centre)")):
+        ax.axhline(1 / np.tan(np.radians(30)), color="k", ls=":", lw=0.8)
+        ax.set(xlabel="t / (H/g)^½", ylabel=f"x_{name.split()[0]} / H", title=f"{name} from the top of the scarp")
+    axes[0].text(0.02, 1 / np.tan(np.radians(30)), " foot of a 30° slope", fontsize=7, va="bottom")
+    axes[1].legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    _save(fig, path)
