@@ -129,3 +129,13 @@ def test_loglog_fit_recovers_a_power_law_and_its_interval_covers_it():
     fit = loglog_fit(x, y)
     assert abs(fit["slope"] - 0.5) < fit["slope_ci"] < 0.05
     assert math.isnan(loglog_fit([1, 1, 1], [1, 2, 3])["slope"])
+
+
+def test_the_cpu_time_is_the_loop_times_weighted_by_lammps_cpu_share(tmp_path):
+    log = tmp_path / "log.lammps"
+    log.write_text("Loop time of 4 on 1 procs for 10 steps with 5 atoms\n\n50.0% CPU use with 1 MPI tasks\n"
+                   "x\nLoop time of 10 on 1 procs for 10 steps with 5 atoms\n\n12.5% CPU use with 1 MPI tasks\n")
+    assert post.lammps_cpu_seconds(log) == pytest.approx(2.0 + 1.25)
+    log.write_text("Loop time of 4 on 1 procs for 10 steps with 5 atoms\n")
+    with pytest.raises(post.DepositError, match="CPU use"):
+        post.lammps_cpu_seconds(log)

@@ -93,6 +93,19 @@ def foot_crossing(t, x_com, ke, x_foot: float) -> tuple[float, float]:
     return float(t[i - 1] + w * (t[i] - t[i - 1])), float(ke[i - 1] + w * (ke[i] - ke[i - 1]))
 
 
+def lammps_cpu_seconds(log_path) -> float:
+    """CPU seconds of a LAMMPS run from its log: the sum over its runs of the loop time [s] times
+    LAMMPS's own '% CPU use' (the loop time is wall time: on a loaded machine much more than the CPU)."""
+    import re
+
+    text = Path(log_path).read_text(errors="replace")
+    loops = [float(v) for v in re.findall(r"^Loop time of ([0-9.eE+-]+) on", text, re.MULTILINE)]
+    shares = [float(v) for v in re.findall(r"^([0-9.]+)% CPU use", text, re.MULTILINE)]
+    if not loops or len(loops) != len(shares):
+        raise DepositError(f"{log_path}: {len(loops)} 'Loop time' and {len(shares)} '% CPU use' lines")
+    return float(sum(loop * share / 100.0 for loop, share in zip(loops, shares)))
+
+
 def measure(release: dict, final: dict, d: float, H: float, theta: float, x_end_wall: float | None = None,
             gap_d: float = GAP_D, bin_d: float = BIN_D, h_min_d: float = H_MIN_D) -> dict:
     """Every deposit quantity of the module docstring from the released and final frames.
@@ -187,6 +200,8 @@ METRIC_VARIABLES = {
     "t_foot": ("s", "time the COM crosses the foot"), "ke_foot": ("J/kg", "kinetic energy per unit mass then"),
     "y_com_foot": ("m", "COM height then"), "ke_max": ("J/kg", "largest kinetic energy per unit mass"),
     "cpu_predicted_s": ("s", "CPU time predicted by analysis.dem.slide_cost"),
+    "cpu_s": ("s", "CPU time of the LAMMPS run (loop times x LAMMPS's % CPU use)"),
+    "loop_s": ("s", "wall time of LAMMPS's loops"),
     "simulated_predicted_s": ("s", "simulated time (fill + slide) predicted by analysis.dem.slide_cost"),
 }
 
@@ -239,6 +254,7 @@ def write_slide_deposit(case: SlideCase, raw_dir, out_path) -> dict:
              "t_foot": t_foot, "ke_foot": ke_foot, "y_com_foot": y_foot,
              "ke_max": float(np.max(series["ke_per_mass"])),
              "dt": time_step(case.material, case.numerics), "loop_s": run["loop_s"], "steps": run["steps"],
+             "cpu_s": lammps_cpu_seconds(raw / "log.lammps"),
              "atoms": run["atoms"], "lammps_version": run["lammps_version"], "ranks": run["ranks"],
              "max_overlap_d_measured": run["max_overlap_d"], "deck_sha256": run["deck_sha256"],
              "stop_time": run["at_rest"]["time"], "stop_ke": run["at_rest"]["ke"], "fill_time": run["filled"]["time"],

@@ -35,13 +35,13 @@ from analysis.science.tables import plus_minus, write_table
 
 QUANTITIES = ("A_i_d2", "A_f_d2", "L_d", "heim_ratio", "R_i_d", "L_com_d", "R_f_d", "H_com_d", "alpha_fit_deg",
               "ke_foot_gd", "ke_foot_gH", "R_f_over_eq22", "R_i_over_paper", "RiLcom_over_H_mu0", "L_over_eq24",
-              "strata_rho", "order_rho", "slope_fraction", "detached_fraction", "stop_time", "loop_s", "n_grains",
+              "strata_rho", "order_rho", "slope_fraction", "detached_fraction", "stop_time", "loop_s", "cpu_s", "n_grains",
               "atoms")
 CASE_COLUMNS = ("scene", "case", "H_d", "theta", "seed", "n_grains", "atoms", "A_i_d2", "A_f_d2", "L_d", "heim_ratio",
                 "R_i_d", "L_com_d", "R_f_d", "H_com_d", "alpha_fit_deg", "alpha_fit_bins", "ke_foot_gd", "t_foot",
                 "R_f_over_eq22", "R_i_over_paper", "RiLcom_over_H_mu0", "L_over_eq24", "strata_rho", "order_rho",
                 "slope_fraction", "detached_fraction", "fill_time", "stop_time", "simulated_predicted_s", "steps",
-                "loop_s", "cpu_predicted_s", "max_overlap_d_measured")
+                "loop_s", "cpu_s", "cpu_predicted_s", "max_overlap_d_measured")
 
 
 def read_case(path, mu0: float) -> dict:
@@ -234,9 +234,9 @@ def summarize_slides(deposits, rheology_json, outputs) -> dict:
                        "value inside the interval; 'not resolved' = the interval holds 0.", ""])
     fits = {"mu0": mu0, "cases": len(rows), "groups": len(ens), "trends": trends,
             "grains_max": max(int(r["n_grains"]) for r in rows), "atoms_max": max(int(r["atoms"]) for r in rows),
-            "loop_s_total": sum(float(r["loop_s"]) for r in rows),
-            "loop_s_max": max(float(r["loop_s"]) for r in rows),
-            "cpu_over_predicted": mean_sem([float(r["loop_s"]) / float(r["cpu_predicted_s"]) for r in rows]),
+            "loop_s_total": sum(float(r["loop_s"]) for r in rows), "cpu_s_total": sum(float(r["cpu_s"]) for r in rows),
+            "cpu_s_max": max(float(r["cpu_s"]) for r in rows),
+            "cpu_over_predicted": mean_sem([float(r["cpu_s"]) / float(r["cpu_predicted_s"]) for r in rows]),
             "A_min_d2": min(r["A_i_d2"] for r in rows), "A_max_d2": max(r["A_i_d2"] for r in rows),
             "strata_rho": mean_sem([r["strata_rho"] for r in rows]),
             "slope_fraction": mean_sem([r["slope_fraction"] for r in rows]),
