@@ -9,7 +9,7 @@ import pytest
 
 
 import theory
-from analysis.science import claims, claims_runout, compare, exact, verdicts
+from analysis.science import claims, claims_runout, compare_runout, exact, verdicts
 from analysis.science.models import as_model
 from make_fixtures import TRUE_RHEOLOGY, deceleration_case
 
@@ -118,7 +118,7 @@ def test_scaling_rows_compare_with_the_exact_theory_and_reject_bad_power_laws():
 def test_series_exit_agrees_with_the_independent_solver():
     """The exact slope theory (full series, integrated COM) against solve_slope (finite volumes)."""
     for H_com, h, th in ((0.5, 9.7, 23.0), (4.0, 2.4, 21.0)):
-        s = compare.solver_runout(H_com, h, 0.1, th, TRUE_RHEOLOGY)
+        s = compare_runout.solver_runout(H_com, h, 0.1, th, TRUE_RHEOLOGY)
         e = exact.series_exit(H_com, h, 0.1, th, TRUE_RHEOLOGY)
         assert e["t_s"] == pytest.approx(s["t_s"], rel=1e-3)
         assert e["v_exit"] == pytest.approx(s["v_exit"], rel=1e-3)
@@ -131,7 +131,7 @@ def _fig5_rows(noise=0.005):
     rows = []
     for h_d in (24, 96):
         h = 0.1 * h_d
-        s = compare.solver_runout(0.5, h, 0.1, 23.0, TRUE_RHEOLOGY)
+        s = compare_runout.solver_runout(0.5, h, 0.1, 23.0, TRUE_RHEOLOGY)
         v25 = float(theory.max_com_velocity(0.5, 23.0, TRUE_RHEOLOGY.mu0))
         for seed in (1, 2, 3):
             f = 1 + noise * rng.standard_normal()

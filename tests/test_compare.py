@@ -8,7 +8,7 @@ import pytest
 
 
 import theory
-from analysis.science import compare, startup
+from analysis.science import compare, compare_flat, compare_runout, startup, tables
 from analysis.science.models import flowing_thickness
 from make_fixtures import (
     D, G, NU_SETTLED, TRUE_RHEOLOGY, TRUE_SLIP, acceleration_case, deceleration_case, runout_case)
@@ -144,7 +144,7 @@ def test_dem_at_rest_is_flagged():
 
 def test_error_table_writes_csv_and_markdown(tmp_path):
     rows = compare.error_table([compare.com_velocity_errors(*_eq11_case(1.05), RH, slip=TRUE_SLIP)])
-    compare.write_table(rows, tmp_path / "t.csv", tmp_path / "t.md", notes=["definition line"])
+    tables.write_table(rows, tmp_path / "t.csv", tmp_path / "t.md", notes=["definition line"])
     header = (tmp_path / "t.csv").read_text().splitlines()[0].split(",")
     for col in ("err_eq11_0_T", "err_series_T_3T", "err_slip_3T_end", "T", "T_slip", "v_inf_fit", "T_fit", "seed"):
         assert col in header
@@ -164,25 +164,25 @@ def _flat_com(eps, L, v_exit=2.0):
 
 def test_measured_runout_from_the_series_without_switch_attributes():
     com = _flat_com(eps=3.0, L=1.5)
-    m = compare.measured_runout(com)
-    i = compare.stage_switch(com)
+    m = compare_runout.measured_runout(com)
+    i = compare_runout.stage_switch(com)
     assert com["stage"][i] == 1 and com["stage"][i + 1] == 2
     assert m["L_flat"] == pytest.approx(1.5) and m["switch_source"] == "series" and m["stop_source"] == "series"
     assert m["eps"] == pytest.approx(3.0) and m["v_exit"] == pytest.approx(2.0)
     with pytest.raises(ValueError, match="flat"):
-        compare.stage_switch({"stage": np.ones(3, int)})
+        compare_runout.stage_switch({"stage": np.ones(3, int)})
 
 
 def test_measured_runout_uses_the_exact_switch_and_stop_states():
     com = _flat_com(eps=3.0, L=1.5)
     attrs = {"switch_time": 5.95, "switch_x_com": 5.97, "switch_v_com": 2.1, "switch_ke": 3.3, "switch_step": 10,
              "stop_time": 9.9, "stop_x_com": 7.6, "stop_v_com": 0.0, "stop_ke": 0.0, "stop_step": 20}
-    m = compare.measured_runout(com, attrs)
+    m = compare_runout.measured_runout(com, attrs)
     assert m["switch_source"] == "attributes" and m["stop_source"] == "attributes"
     assert m["L_flat"] == pytest.approx(7.6 - 5.97) and m["eps"] == 3.3 and m["v_exit"] == 2.1
     assert m["t_switch"] == 5.95 and m["v_peak"] == pytest.approx(2.1)
     # only the switch given: the stop falls back to the last sample
-    m = compare.measured_runout(com, {k: v for k, v in attrs.items() if k.startswith("switch")})
+    m = compare_runout.measured_runout(com, {k: v for k, v in attrs.items() if k.startswith("switch")})
     assert m["stop_source"] == "series" and m["L_flat"] == pytest.approx(com["x_com"][-1] - 5.97)
 
 
@@ -190,7 +190,7 @@ def test_runout_comparison_eq19_and_eq25_with_both_factors():
     com = _flat_com(eps=3.0, L=1.5)
     attrs = {"h": 2.4, "h_d": 24, "d": D, "theta": 20.0, "g": G, "H_com": 2.0, "case": "x_s1", "scene": "runout",
              "nu_settled": NU_SETTLED, "seed": 1}
-    r = compare.runout_comparison(com, attrs, RH, solver=False)
+    r = compare_runout.runout_comparison(com, attrs, RH, solver=False)
     hf = 2.4 * NU_SETTLED / RH.nu
     assert r["h_flow"] == pytest.approx(hf) and r["group"] == "x"
     assert r["eq19_measured_eps"] == pytest.approx(3.0 / (RH.mu0 * G))
@@ -208,7 +208,7 @@ def test_runout_comparison_eq19_and_eq25_with_both_factors():
 
 
 def test_solver_runout_agrees_with_one_mode_theory():
-    s = compare.solver_runout(2.0, 2.4, D, 20.0, RH, G)
+    s = compare_runout.solver_runout(2.0, 2.4, D, 20.0, RH, G)
     assert s["t_s"] == pytest.approx(float(theory.slope_exit_time(2.0, 2.4, D, 20.0, RH, G)), rel=0.1)
     assert s["eps"] == pytest.approx(float(theory.exit_kinetic_energy(2.0, 2.4, D, 20.0, RH, G)), rel=0.1)
     assert s["L_flat"] == pytest.approx(float(theory.flat_distance(2.0, 2.4, D, 20.0, RH, G)), rel=0.1)
@@ -216,7 +216,7 @@ def test_solver_runout_agrees_with_one_mode_theory():
 
 def test_synthetic_solver_dem_matches_solver_on_h_flow():
     com, attrs, s = runout_case(1.0)
-    r = compare.runout_comparison(com, attrs, RH)
+    r = compare_runout.runout_comparison(com, attrs, RH)
     assert r["dem_switch_source"] == "attributes"
     assert r["ratio_dem_solver_L_flat"] == pytest.approx(1.0, abs=0.01)
     assert r["dem_eps"] == pytest.approx(r["solver_eps"], rel=1e-6)
@@ -225,7 +225,7 @@ def test_synthetic_solver_dem_matches_solver_on_h_flow():
 def test_eq16_locking():
     v_s = np.array([0.0, 1.0, 3.0])
     t = np.linspace(0, 2, 201)
-    v = compare.eq16_profiles(v_s, None, t, 2.4, D, RH, G)
+    v = compare_flat.eq16_profiles(v_s, None, t, 2.4, D, RH, G)
     assert np.all(v >= 0) and np.all(np.diff(v, axis=0) <= 1e-15)
     Tb = float(theory.C_coefficient(0.0, RH)) * 2.4**1.5 / (float(theory.kappa(1)[0]) ** 2 * math.sqrt(G) * D)
     tf = float(theory.lock_delay(3.0, Tb, RH.mu0, G))
@@ -235,7 +235,7 @@ def test_eq16_locking():
 def test_flat_profiles_from_synthetic_exit_profile():
     """The Eq. 16 curves, started from the DEM's exit profile mapped onto h_flow, match it."""
     com, prof, attrs = deceleration_case(rh=RH)
-    fp = compare.flat_profiles(com, prof, attrs, RH, [0.0, 0.5, 1.0])
+    fp = compare_flat.flat_profiles(com, prof, attrs, RH, [0.0, 0.5, 1.0])
     assert fp["exit_time"] == pytest.approx(1.0) and fp["switch_source"] == "series"
     assert fp["h_flow"] == pytest.approx(2.4 * NU_SETTLED / RH.nu)
     for k in range(3):

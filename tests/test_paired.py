@@ -8,7 +8,7 @@ import pytest
 
 
 import theory
-from analysis.science import compare, paired
+from analysis.science import compare_runout, paired
 from make_fixtures import TRUE_RHEOLOGY, runout_case
 
 RH = TRUE_RHEOLOGY
@@ -47,7 +47,7 @@ def test_pairing_a_case_with_its_own_exit_state_leaves_no_flat_error():
     assert p["paired_solver_L_flat"] == pytest.approx(s["L_flat"], rel=0.005)
     # a DEM leaving the slope 10 % faster with the same flat distance: the slope error shows it, the flat error
     # (the model started at the faster exit) is resolved negative
-    meas = dict(compare.measured_runout(com, attrs))
+    meas = dict(compare_runout.measured_runout(com, attrs))
     meas["v_exit"] *= 1.1
     q = paired.paired_from_exit(meas, attrs, RH)
     assert q["slope_error_v_exit"] == pytest.approx(0.1, abs=0.005)

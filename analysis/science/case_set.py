@@ -8,7 +8,7 @@ Per case, the simulated time the run will last (``simulated_s``, ``source``):
 * ``duration`` stop: the scene's ``duration_s``;
 * ``steady`` stop: the measured simulated time of the same (scene, case) in ``--measured`` (the
   last paper-scale run's cost check), else the scene's bound ``duration_s`` (an upper bound);
-* ``distance`` stop: the paper's law (``analysis.science.compare.solver_runout`` with the model
+* ``distance`` stop: the paper's law (``analysis.science.compare_runout.solver_runout`` with the model
   rheology ``case.steady_rheology``) from rest to the foot (t_s) plus the flat-plane solver to rest.
 
 and the cost model's CPU seconds for that simulated time (``analysis.dem.cost.run_cpu_seconds``,
@@ -35,7 +35,7 @@ FIELDS = ("scene", "case", "h_d", "theta", "H_com", "slope_stop", "simulated_s",
 def simulated_seconds(case, measured: dict | None = None) -> tuple[float, str]:
     """(simulated time [s], where it comes from) of the flow run of ``case`` (module docstring)."""
     import theory
-    from analysis.science.compare import solver_runout
+    from analysis.science.compare_runout import solver_runout
 
     if case.slope_stop == "duration":
         return float(case.duration_s), "duration_s"

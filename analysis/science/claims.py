@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from analysis.science import compare, verdicts
+from analysis.science import compare_flat, verdicts
 from analysis.science.claim_row import COLUMNS, NAN, _read_csv, num, row  # noqa: F401  (the row schema)
 from analysis.science.ensemble import T_INTERVAL_NOTE, mean_sem, t_halfwidth, t_quantile, weighted_line
 from analysis.science.tables import plus_minus
@@ -210,7 +210,7 @@ def creeping_layer(cases, rh, times_rel=(0.25, 0.5, 0.75, 1.0, 1.25, 1.5)) -> di
     """
     ratios, used = [], []
     for com, prof, attrs in cases:
-        fp = compare.flat_profiles(com, prof, attrs, rh, times_rel, solver=False)
+        fp = compare_flat.flat_profiles(com, prof, attrs, rh, times_rel, solver=False)
         y_th, y_dem = fp["y_th"], fp["y_dem"]
         best = None
         for k, t in enumerate(fp["t_rel"]):

@@ -106,8 +106,8 @@ KEYS = ("flowing_d", "creep_d", "xi_d", "v_creep_share", "v_surface")
 def creep_table(cases, mu0) -> list[dict]:
     """Seeds pooled by time (rounded to 1e-6 s): n, and mean / sem / t half-width of every measure.
 
-    ``cases``: (com, profiles, attrs) per seed; t_switch from ``compare.measured_runout``."""
-    from analysis.science.compare import measured_runout
+    ``cases``: (com, profiles, attrs) per seed; t_switch from ``compare_runout.measured_runout``."""
+    from analysis.science.compare_runout import measured_runout
 
     by: dict = {}
     for com, prof, attrs in cases:

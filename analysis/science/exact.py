@@ -8,7 +8,7 @@ that the band follows the sampled nu (``models.flowing_thickness``).
   from rest, its COM displacement integrated until it reaches H_com / sin(theta): exit time t_s,
   exit v_COM, exit kinetic energy per unit mass eps = (1/2h) int v^2 dy, and the peak v_COM on the
   slope (= the exit v_COM: the layer accelerates all the way).
-* Flat plane: ``compare.solver_runout`` / ``theory.solve_flat`` (no basal slip: the flat-plane
+* Flat plane: ``compare_runout.solver_runout`` / ``theory.solve_flat`` (no basal slip: the flat-plane
   solver has none).
 
 ``value_with_band(fn, spec, model, form)`` evaluates fn(rheology, h_flow) for the model's central

@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import theory
-from analysis.science import compare, ensemble, verdicts
+from analysis.science import compare, compare_flat, compare_runout, ensemble, verdicts
 from analysis.science.models import as_model, flowing_thickness
 from analysis.science.tables import plus_minus, write_table
 from analysis.science.figure_style import (_band, _footer, _model_pair, group_attrs, provenance)
@@ -47,8 +47,8 @@ def fig4_transient_lines(rows) -> list[str]:
 
 def rest_times(cases, step=0.5, early=(0.0, 0.25, 0.5)) -> tuple:
     """Figure 4's times after the switch [s]: ``early``, then every ``step`` until the first seed stops
-    (its stop state, ``compare.measured_runout``: t_flat)."""
-    t_stop = min(compare.measured_runout(com, a)["t_flat"] for com, _, a in cases)
+    (its stop state, ``compare_runout.measured_runout``: t_flat)."""
+    t_stop = min(compare_runout.measured_runout(com, a)["t_flat"] for com, _, a in cases)
     later = np.arange(early[-1] + step, t_stop, step)
     return tuple(float(t) for t in early if t < t_stop) + tuple(float(t) for t in later)
 
@@ -60,7 +60,7 @@ def figure4(cases, rh=None, times_rel=(0.0, 0.25, 0.5, 0.75, 1.0, 1.25), attrs=N
     ``cases``: list of (com, prof, attrs) of the seeds of one deceleration case (the old call
     ``figure4(com, prof, attrs, rh)`` still works).  Both theories start from the seed-mean DEM
     profile at the snapshot nearest the stage switch, on a depth axis mapped onto the model's
-    h_flow (``compare.exit_profile``), so the figure tests the deceleration.
+    h_flow (``compare_flat.exit_profile``), so the figure tests the deceleration.
     Returns (fig, table rows).
     """
     if isinstance(cases, dict):  # old signature figure4(com, prof, attrs, rh)
@@ -69,7 +69,7 @@ def figure4(cases, rh=None, times_rel=(0.0, 0.25, 0.5, 0.75, 1.0, 1.25), attrs=N
         times_rel = kw.pop("times", (0.0, 0.25, 0.5, 0.75, 1.0, 1.25))
     paper = as_model(rh)
     r = paper.rheology()
-    fps = [compare.flat_profiles(com, prof, a, r, times_rel, solver=False) for com, prof, a in cases]
+    fps = [compare_flat.flat_profiles(com, prof, a, r, times_rel, solver=False) for com, prof, a in cases]
     a0 = group_attrs([a for _, _, a in cases])
     hf = compare.theory_thickness(a0, r)
     d, g = float(a0["d"]), float(a0.get("g", 9.81))
@@ -105,7 +105,7 @@ def figure4(cases, rh=None, times_rel=(0.0, 0.25, 0.5, 0.75, 1.0, 1.25), attrs=N
         ax.plot(mean, yd, "-", color=c, lw=1.4, label=f"t - t_s = {tr:.2f} s")
         if n > 1:
             ax.fill_betweenx(yd, mean - sem, mean + sem, color=c, alpha=0.3, lw=0)
-        b16 = paper.band(lambda rr, k=k: compare.eq16_profiles(v_s, y_th, [t_rel[k]],
+        b16 = paper.band(lambda rr, k=k: compare_flat.eq16_profiles(v_s, y_th, [t_rel[k]],
                                                                 flowing_thickness(a0, rr.nu), d, rr, g)[0])
         _band(ax, y_th, b16, c, "--", horizontal=True, lw=1.1)
         ax.plot(fs.v[:, k], fs.y, ":", color=c, lw=1.5)

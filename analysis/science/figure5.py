@@ -24,7 +24,7 @@ import matplotlib.ticker as mticker
 import numpy as np
 
 import theory
-from analysis.science import compare, ensemble, paired
+from analysis.science import compare, compare_runout, ensemble, paired
 from analysis.science.models import as_model, flowing_thickness
 from analysis.science.tables import plus_minus, write_table
 
@@ -169,7 +169,7 @@ def figure5(cases, rh, solver=True, slope_model=None, profiles=None):
     r = paper.rheology()
     rows = []
     for com, attrs in cases:
-        row = compare.runout_comparison(com, attrs, r, solver=solver)
+        row = compare_runout.runout_comparison(com, attrs, r, solver=solver)
         row.update(_runout_bands(row, attrs, paper))
         # the material sweeps are part of the ensemble key (ensemble.GROUP_KEYS): without them the
         # seeds of d = 0.05 and d = 0.2 m would be pooled into one group

@@ -16,7 +16,7 @@ with the exact slope theory of ``exact.series_exit`` (full series, the figures' 
 
 Exit profile (``paired_source``):
 
-* ``DEM profile``: the profiles.h5 snapshot nearest the switch (``compare.exit_profile``, depth
+* ``DEM profile``: the profiles.h5 snapshot nearest the switch (``compare_flat.exit_profile``, depth
   mapped onto h_flow), clipped at 0, v = 0 at the base (the no-slip flat-plane theory), scaled so
   that its depth mean is the DEM's exit v_COM (``paired_scale`` = that factor);
 * ``theory shape``: without profiles (the runout scenes write none), the exit profile of the exact
@@ -41,7 +41,7 @@ import math
 import numpy as np
 
 import theory
-from analysis.science import compare, exact
+from analysis.science import compare, compare_flat, compare_runout, exact
 from analysis.science.models import as_model, flowing_thickness, mass_thickness
 
 N_NODES = 200
@@ -86,11 +86,11 @@ def paired_runout(com, attrs, paper, slope_model=None, prof=None, form=None) -> 
     ``paper``: the paper model (flat plane); ``slope_model``: the law of the exact slope theory
     (default: ``paper``); ``prof``: profiles.h5 datasets of the case (None: theory shape).
     """
-    return paired_from_exit(compare.measured_runout(com, attrs), attrs, paper, slope_model, prof, form)
+    return paired_from_exit(compare_runout.measured_runout(com, attrs), attrs, paper, slope_model, prof, form)
 
 
 def paired_from_exit(meas, attrs, paper, slope_model=None, prof=None, form=None) -> dict:
-    """``paired_runout`` from the DEM's measured exit and stop (``compare.measured_runout`` keys: v_exit,
+    """``paired_runout`` from the DEM's measured exit and stop (``compare_runout.measured_runout`` keys: v_exit,
     eps, L_flat, t_switch) and the case's attributes (d, theta, g, H_com, h, nu_settled)."""
     pm = as_model(paper)
     rp = pm.rheology()
@@ -119,7 +119,7 @@ def paired_from_exit(meas, attrs, paper, slope_model=None, prof=None, form=None)
             out["paired_source"] = f"no exact slope theory: {exc}"
     shapes = []  # (source, y [m], v_s [m/s]): the first is the pairing's, the second its alternative
     if prof is not None:
-        ep = compare.exit_profile(prof, attrs, meas["t_switch"], hf)
+        ep = compare_flat.exit_profile(prof, attrs, meas["t_switch"], hf)
         yy = np.concatenate([ep["y"], [hf]])
         vv = np.concatenate([ep["v"], [0.0]])
         o = np.argsort(yy)
