@@ -265,7 +265,8 @@ def summary_markdown(table: list[dict], fits: dict) -> str:
 
 def figure(rows: list[dict], table: list[dict], fits: dict, path, ranges: dict | None = None) -> None:
     """mu(I) and phi(I): every seed, the seed means with 95 % t intervals, both fits (dashed
-    outside the measured range), and the I ranges of ``ranges`` (name -> (lo, hi)) shaded."""
+    outside the measured range, the region below the lowest measured I shaded), and the I ranges of
+    ``ranges`` (name -> (lo, hi); lo = 0: from rest) as bars."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -294,9 +295,19 @@ def figure(rows: list[dict], table: list[dict], fits: dict, path, ranges: dict |
     ax_phi.plot(inside, phi_linear(inside, *ph), "-", color="C2", label="phi_max - a I")
     for seg in (below, above):
         ax_phi.plot(seg, phi_linear(seg, *ph), "--", color="C2", lw=1)
-    for i, (name, (a, b)) in enumerate((ranges or {}).items()):
-        for ax in (ax_mu, ax_phi):
-            ax.axvspan(a, b, color=f"C{4 + i}", alpha=0.12, label=name if ax is ax_mu else None)
+    x0 = below[0]
+    for ax in (ax_mu, ax_phi):  # below the lowest measured I: the fits' extrapolation (mu -> mu_s or mu0)
+        ax.axvspan(x0, lo, color="0.88", lw=0, label="extrapolated: below the lowest measured I" if ax is ax_mu
+                   else None)
+    y_lo, y_hi = ax_mu.get_ylim()
+    span, n_r = y_hi - y_lo, len(ranges or {})
+    ax_mu.set_ylim(y_lo - 0.06 * (n_r + 0.5) * span, y_hi)  # the bars below the data
+    for i, (name, (a, b)) in enumerate((ranges or {}).items()):  # I ranges of the flows, as bars ("<": from I = 0)
+        y = y_lo - 0.06 * (i + 0.75) * span
+        ax_mu.hlines(y, max(a, x0), b, color=f"C{4 + i}", lw=3.5, label=f"I of {name}")
+        if a <= x0:
+            ax_mu.plot([x0], [y], "<", color=f"C{4 + i}", ms=6)
+    ax_mu.set_xlim(x0, above[-1])
     ax_mu.set_xscale("log")
     ax_mu.set_ylabel("mu = tau / P")
     ax_phi.set_ylabel("phi (area fraction)")
@@ -313,10 +324,11 @@ def figure(rows: list[dict], table: list[dict], fits: dict, path, ranges: dict |
 
 
 def shear_rheology(paths, summary_csv, summary_md, fits_json, rheology_json_path, figure_path,
-                   ranges: dict | None = None, incline_json=None) -> dict:
+                   ranges: dict | None = None, incline_json=None, fig3_csv=None, fig5_csv=None) -> dict:
     """The whole step: ``shear.h5`` files -> summary table (CSV, Markdown, with the comparison
     with the incline calibration ``incline_json`` when given), fits.json, rheology.json and the
-    mu(I), phi(I) figure.  Returns the fits."""
+    mu(I), phi(I) figure, with the I range of every flow of the figures (``flow_ranges``: from
+    ``incline_json`` and the tracked Figure 3 and Figure 5 tables ``fig3_csv``, ``fig5_csv``).  Returns the fits."""
     rows = load_cases(paths)
     table = ensemble_table(rows)
     fits = fit_all(table)
@@ -328,9 +340,11 @@ def shear_rheology(paths, summary_csv, summary_md, fits_json, rheology_json_path
     _atomic_text(fits_json, json.dumps(fits, indent=1) + "\n")
     _atomic_text(rheology_json_path, json.dumps(rheology_json(fits), indent=1) + "\n")
     ranges = dict(ranges or {})
-    if incline_json is not None:  # the I range the incline's calibration flows visit
-        lo, hi = json.loads(Path(incline_json).read_text())["linear_range_I"]
-        ranges.setdefault("I of the incline calibration flows", (lo, hi))
+    if incline_json is not None:  # the I range each flow of the figures visits (analysis.science.flow_ranges)
+        from analysis.science.flow_ranges import flow_ranges
+
+        for k, v in flow_ranges(incline_json, fig3_csv, fig5_csv).items():
+            ranges.setdefault(k, v)
     figure(rows, table, fits, figure_path, ranges)
     return fits
 

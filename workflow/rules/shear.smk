@@ -101,6 +101,10 @@ rule shear_rheology:
         code=Path(workflow.basedir) / "analysis" / "science" / "shear_rheology.py",
         # the incline calibration of the paper's run (tracked), compared in summary.md and shaded on the figure
         incline=Path(workflow.basedir) / "docs" / "paper" / "rheology.json",
+        # the I range each flow of the figures visits, drawn on the figure (analysis.science.flow_ranges)
+        flow_ranges=Path(workflow.basedir) / "analysis" / "science" / "flow_ranges.py",
+        fig3=Path(workflow.basedir) / "docs" / "paper" / "tables" / "fig3_ensemble.csv",
+        fig5=Path(workflow.basedir) / "docs" / "paper" / "tables" / "fig5_paired_tracked.csv",
     output:
         summary="results/shear/{shear_scene}/summary.csv",
         summary_md="results/shear/{shear_scene}/summary.md",

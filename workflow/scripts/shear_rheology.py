@@ -8,4 +8,4 @@ sm = snakemake  # noqa: F821
 with logged(sm):
     shear_rheology(sm.input.cases, summary_csv=sm.output.summary, summary_md=sm.output.summary_md,
                    fits_json=sm.output.fits, rheology_json_path=sm.output.rheology, figure_path=sm.output.figure,
-                   incline_json=sm.input.incline)
+                   incline_json=sm.input.incline, fig3_csv=sm.input.fig3, fig5_csv=sm.input.fig5)
