@@ -49,4 +49,24 @@ def test_figure_draws_each_grain_coloured_by_vx(dump):
     assert flow.get_clim()[1] == pytest.approx(np.percentile([1.5, 3.0], 99.5))
     rest = fig.axes[1].collections[0]
     np.testing.assert_allclose(rest.get_array(), [0.0, 0.0])
-    assert "t = 0.10 s" in fig.axes[1].get_title()
+    assert "t = 0.1000 s (step 1000)" in fig.axes[1].get_title()  # the frame's own time and step
+    assert "nearest" not in fig.axes[1].get_title()
+    near = gp.grain_figure(dump, DT, {"asked 0.07 s": 0.07})
+    assert "t = 0.1000 s (step 1000): the dump frame nearest 0.0700 s" in near.axes[0].get_title()
+
+
+def test_title_and_panel_titles_clear_of_the_colour_bar(dump):
+    """The colour bar lies below the panels (constrained layout): no title box overlaps it."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    fig = gp.grain_figure(dump, DT, {"a long label of the first panel, as long as the real ones": 0.0,
+                                     "on the flat plane, at rest (|v_COM| < v_stop at 0.1000 s)": 0.1},
+                          title="h = 12 d, θ = 24°, width 16 d, seed 1")
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    panels, (bar,) = fig.axes[:2], fig.axes[2:]
+    bar_box = bar.get_tightbbox(renderer)
+    for box in [ax.title.get_window_extent(renderer) for ax in panels] + [fig._suptitle.get_window_extent(renderer)]:
+        assert not box.overlaps(bar_box)
+        assert box.y0 > bar_box.y1  # titles above the bar

@@ -61,6 +61,14 @@ PROFILE_VARIABLES = {
     "count": Variable(("time", "y"), "1", "number of grain centres in the bin (mean over the samples averaged)",
                       _PROFILE_COORDS),
 }
+# The instantaneous profile at the slope -> flat switch step (slope+flat scenes with profiles),
+# on the same depth bins ``y``: its own datasets beside the series, with its time.
+SWITCH_PROFILE_VARIABLES = {
+    "switch_time": Variable((), "s", "simulated time of the slope -> flat switch step (the switch profile's sample)"),
+    "switch_vx": Variable(("y",), "m/s", "mass-weighted mean grain velocity along the bed at the switch step"),
+    "switch_solid_fraction": Variable(("y",), "1", "area fraction of the bin covered by grains at the switch step"),
+    "switch_count": Variable(("y",), "1", "number of grain centres in the bin at the switch step"),
+}
 COM_UNITS = {name: v.units for name, v in COM_VARIABLES.items()}
 PROFILE_UNITS = {name: v.units for name, v in PROFILE_VARIABLES.items()}
 
@@ -190,13 +198,17 @@ def write_com(path, time, x_com, v_com, ke, stage, attrs: dict) -> None:
     )
 
 
-def write_profiles(path, y, time, vx, solid_fraction, count, attrs: dict, time_start=None, time_end=None) -> None:
+def write_profiles(path, y, time, vx, solid_fraction, count, attrs: dict, time_start=None, time_end=None,
+                   switch: dict | None = None) -> None:
     """``profiles.h5``: ``vx[time, y]``, ``solid_fraction[time, y]`` on depth bins ``y``.
 
     Profile ``i`` is the average of the samples from ``time_start[i]`` to ``time_end[i]``
     (both = ``time`` for instantaneous snapshots, the default); the attribute
     ``average`` says which: ``snapshot`` or ``window`` (time averages over the
-    blocks of the steady window).
+    blocks of the steady window).  ``switch``: the instantaneous profile at the slope ->
+    flat switch step, ``{"time" [s], "vx", "solid_fraction", "count"}`` on the same ``y``,
+    written as ``switch_time`` and ``switch_<name>`` (:data:`SWITCH_PROFILE_VARIABLES`;
+    read back with :func:`switch_profile`).
     """
     shape = (len(time), len(y))
     for name, arr in (("vx", vx), ("solid_fraction", solid_fraction), ("count", count)):
@@ -209,14 +221,26 @@ def write_profiles(path, y, time, vx, solid_fraction, count, attrs: dict, time_s
         if arr.shape != time.shape:
             raise ValueError(f"{name} has {arr.size} values, time has {time.size}")
     attrs = {"average": "snapshot", **attrs}
-    write_datasets(
-        path,
-        {"y": np.asarray(y, float), "time": time, "time_start": time_start, "time_end": time_end,
-         "vx": np.asarray(vx, float), "solid_fraction": np.asarray(solid_fraction, float),
-         "count": np.asarray(count, float)},
-        PROFILE_VARIABLES,
-        attrs,
-    )
+    datasets = {"y": np.asarray(y, float), "time": time, "time_start": time_start, "time_end": time_end,
+                "vx": np.asarray(vx, float), "solid_fraction": np.asarray(solid_fraction, float),
+                "count": np.asarray(count, float)}
+    if switch is not None:
+        datasets["switch_time"] = np.float64(switch["time"])
+        for name in ("vx", "solid_fraction", "count"):
+            datasets[f"switch_{name}"] = np.asarray(switch[name], float)
+    write_datasets(path, datasets, {**PROFILE_VARIABLES, **SWITCH_PROFILE_VARIABLES}, attrs)
+
+
+def switch_profile(data: dict) -> dict | None:
+    """The profile at the slope -> flat switch step from the datasets of a ``profiles.h5``
+    (:func:`read`): ``{"time" [s], "y" [m], "vx" [m/s], "solid_fraction", "count"}``, or None
+    for a file without one (a slope-only scene, or written before the deck recorded it)."""
+    if "switch_time" not in data:
+        return None
+    out = {"time": float(np.asarray(data["switch_time"])), "y": np.asarray(data["y"], float)}
+    for name in ("vx", "solid_fraction", "count"):
+        out[name] = np.asarray(data[f"switch_{name}"], float)
+    return out
 
 
 def read(path) -> tuple[dict[str, np.ndarray], dict]:

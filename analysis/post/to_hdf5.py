@@ -117,6 +117,23 @@ def com_series(case: Case, lammps_dir, layer_json, out) -> None:
     h5io.write_com(out, s["t"], s["x_com"], s["v_com"], s["ke"], s["stage"].astype(int), attrs)
 
 
+def _chunk_profiles(path, rho_p: float, y_surface: float) -> dict[str, np.ndarray]:
+    """Steps, depth y [m] (sorted) and the per-bin vx [m/s], solid fraction and count of a
+    fix ave/chunk file of in.flow.lmp (columns mass, v_mvx, density/mass)."""
+    steps, names, values = read_ave_chunk(path)
+    col = {n: i for i, n in enumerate(names)}
+    count = values[:, :, col["Ncount"]]
+    mean_mass = values[:, :, col["mass"]]
+    mean_mvx = values[:, :, col["v_mvx"]]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        vx = np.where(count > 0, mean_mvx / np.where(mean_mass > 0, mean_mass, 1.0), 0.0)
+    solid = values[:, :, col["density/mass"]] / rho_p
+    y = y_surface - values[0, :, col["Coord1"]]
+    order = np.argsort(y)
+    return {"steps": steps, "y": y[order], "vx": vx[:, order], "solid_fraction": solid[:, order],
+            "count": count[:, order]}
+
+
 def in_situ_profiles(case: Case, lammps_dir, layer_json) -> dict[str, np.ndarray]:
     """Depth profiles from fix ave/chunk: mass-weighted vx and area fraction per bin.
 
@@ -124,22 +141,14 @@ def in_situ_profiles(case: Case, lammps_dir, layer_json) -> dict[str, np.ndarray
     downwards; bins above the surface have negative y.
     """
     layer, _ = _load(lammps_dir, layer_json)
-    steps, names, values = read_ave_chunk(Path(lammps_dir) / "profiles.txt")
-    col = {n: i for i, n in enumerate(names)}
-    count = values[:, :, col["Ncount"]]
-    mean_mass = values[:, :, col["mass"]]
-    mean_mvx = values[:, :, col["v_mvx"]]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        vx = np.where(count > 0, mean_mvx / np.where(mean_mass > 0, mean_mass, 1.0), 0.0)
-    solid = values[:, :, col["density/mass"]] / case.material["rho_p"]
-    y = layer["y_surface"] - values[0, :, col["Coord1"]]
-    order = np.argsort(y)
+    c = _chunk_profiles(Path(lammps_dir) / "profiles.txt", case.material["rho_p"], layer["y_surface"])
+    steps = c["steps"]
     deck = flow_values(case, layer["y_surface"])
     dt = deck["dt"]
     # each profile averages profile_nrepeat samples profile_nevery steps apart, ending at its step
     start = steps - (deck["profile_nrepeat"] - 1) * deck["profile_nevery"]
-    out = {"y": y[order], "time": steps * dt, "time_start": start * dt, "time_end": steps * dt,
-           "vx": vx[:, order], "solid_fraction": solid[:, order], "count": count[:, order],
+    out = {"y": c["y"], "time": steps * dt, "time_start": start * dt, "time_end": steps * dt,
+           "vx": c["vx"], "solid_fraction": c["solid_fraction"], "count": c["count"],
            "average": deck["profiles_average"]}
     if deck["profiles_average"] == "window":
         # keep the blocks of the final steady window: the last steady_blocks ending at the stop
@@ -156,18 +165,47 @@ def in_situ_profiles(case: Case, lammps_dir, layer_json) -> dict[str, np.ndarray
     return out
 
 
+def switch_profile(case: Case, lammps_dir, layer_json) -> dict | None:
+    """The instantaneous profile the deck writes at the slope -> flat switch step
+    (``switch_profile.txt``; slope+flat scenes with profiles, None otherwise), checked to be
+    of that very step (the ``slope_end`` marker): ``{"step", "time" [s], "y" [m], "vx" [m/s],
+    "solid_fraction", "count"}``."""
+    if not (case.has_flat and case.outputs["profiles_every_s"] is not None):
+        return None
+    layer, run = _load(lammps_dir, layer_json)
+    label = f"case {case.scene}/{case.name}"
+    path = Path(lammps_dir) / "switch_profile.txt"
+    if not path.exists():
+        raise FileNotFoundError(f"{label}: {path} missing: the flow deck writes the profile at the switch step "
+                                "(lammps_inputs/in.flow.lmp); rerun the rule run_flow of this case")
+    c = _chunk_profiles(path, case.material["rho_p"], layer["y_surface"])
+    step = int(marker({"markers": run.get("markers", [])}, "slope_end")["step"])
+    if c["steps"].size != 1 or int(c["steps"][0]) != step:
+        raise ValueError(f"{label}: switch_profile.txt holds steps {c['steps'].tolist()}, expected one profile "
+                         f"at the switch step {step}")
+    dt = time_step(case.material, case.numerics)
+    return {"step": step, "time": step * dt, "y": c["y"], "vx": c["vx"][0],
+            "solid_fraction": c["solid_fraction"][0], "count": c["count"][0]}
+
+
 def depth_profiles(case: Case, lammps_dir, layer_json, out) -> None:
-    """Write ``profiles.h5`` from the in-situ chunk averages."""
+    """Write ``profiles.h5`` from the in-situ chunk averages, with the profile at the switch
+    step (``switch_profile``) as its own datasets."""
     layer, run = _load(lammps_dir, layer_json)
     p = in_situ_profiles(case, lammps_dir, layer_json)
+    sw = switch_profile(case, lammps_dir, layer_json)
+    if sw is not None and not np.array_equal(sw["y"], p["y"]):
+        raise ValueError(f"case {case.scene}/{case.name}: the switch profile's bins differ from profiles.txt's")
     attrs = case_attributes(case, layer, run)
     attrs.update(source="fix ave/chunk (in situ)", bin_height=case.outputs["profile_bin_d"] * case.material["d"],
                  average=p["average"])
     if p["average"] == "window":
         attrs.update(window_start=p["window_start"], window_end=p["window_end"])
+    if sw is not None:
+        attrs["switch_step"] = sw["step"]
     attrs.update(h5io.attribute_metadata(attrs))
     h5io.write_profiles(out, p["y"], p["time"], p["vx"], p["solid_fraction"], p["count"], attrs,
-                        time_start=p["time_start"], time_end=p["time_end"])
+                        time_start=p["time_start"], time_end=p["time_end"], switch=sw)
 
 
 def dump_depth_profiles(case: Case, lammps_dir, layer_json, out) -> None:

@@ -35,6 +35,16 @@ def frame_nearest(universe, time_s: float) -> int:
     return int(np.argmin(np.abs(times - time_s)))
 
 
+def frame_caption(label: str, frame_time_s: float, wanted_s: float, dt_s: float) -> str:
+    """Panel title: the label, then the frame's own time [s] and step; a frame more than half a
+    step from the time asked for says so (the nearest dump frame, not the state asked for)."""
+    step = int(round(frame_time_s / dt_s))
+    text = f"{label}\nt = {frame_time_s:.4f} s (step {step})"
+    if abs(frame_time_s - wanted_s) > 0.5 * dt_s:
+        text += f": the dump frame nearest {wanted_s:.4f} s"
+    return text
+
+
 def draw_grains(ax, frame: dict, vmax: float, cmap="viridis"):
     """Draw one frame on ``ax`` (data units = metres); returns the flowing grains' collection."""
     base = frame["type"] == TYPE_BASE
@@ -55,7 +65,8 @@ def draw_grains(ax, frame: dict, vmax: float, cmap="viridis"):
 
 
 def grain_figure(dump_path, dt_s: float, times_s: dict[str, float], title: str = ""):
-    """One panel per ``{label: time [s]}`` (nearest dump frame), shared colour scale.
+    """One panel per ``{label: time [s]}`` (nearest dump frame, its title saying whether it is the
+    frame of that very step: :func:`frame_caption`), one colour scale in a bar below the panels.
 
     ``dt_s`` is the LAMMPS time step, so that MDAnalysis's frame times are seconds.
     Returns the matplotlib Figure.
@@ -68,14 +79,15 @@ def grain_figure(dump_path, dt_s: float, times_s: dict[str, float], title: str =
     vmax = vmax if vmax > 0 else 1.0
     height = max(float(f["y"].max() - f["y"].min()) for f in frames.values())
     width = max(float(f["x"].max() - f["x"].min()) for f in frames.values())
-    fig, axes = plt.subplots(len(frames), 1, figsize=(7.0, 1.2 + 6.0 * len(frames) * height / max(width, 1e-9)),
-                             squeeze=False)
+    # constrained layout keeps the titles, the figure title and the colour bar (below) apart
+    fig, axes = plt.subplots(len(frames), 1, figsize=(7.0, 2.0 + 6.0 * len(frames) * height / max(width, 1e-9)),
+                             squeeze=False, layout="constrained")
     for ax, (label, frame) in zip(axes[:, 0], frames.items()):
         grains = draw_grains(ax, frame, vmax)
-        ax.set_title(f"{label}: t = {frame['time']:.2f} s", fontsize=9)
+        ax.set_title(frame_caption(label, frame["time"], times_s[label], dt_s), fontsize=9)
         ax.set_ylabel("height [m]")
     axes[-1, 0].set_xlabel("x in the periodic cell [m]")
-    fig.colorbar(grains, ax=axes[:, 0].tolist(), label=r"$v_x$ [m/s]", shrink=0.8)
+    fig.colorbar(grains, ax=axes[:, 0].tolist(), label=r"$v_x$ [m/s]", location="bottom", shrink=0.6, aspect=40)
     if title:
         fig.suptitle(title, fontsize=10)
     return fig
@@ -85,7 +97,10 @@ def make_grain_picture(dump_path, com_path, figure_path) -> None:
     """The case's layer at the slope->flat switch and at the flat-plane stop (Figure: grains).
 
     Times come from the case's ``com.h5``: the switch time (attribute ``switch_time`` if
-    recorded, else the last slope sample) and the last sample of the series.
+    recorded, else the last slope sample) and the last sample of the series.  The flow deck
+    writes a dump frame at the switch step itself (``lammps_inputs/in.flow.lmp``), so the first
+    panel is the exact state at the switch; the stop is shown by the dump frame nearest it
+    (each panel's title gives its frame's own time and step).
     """
     from analysis.post import h5io
 
@@ -95,8 +110,7 @@ def make_grain_picture(dump_path, com_path, figure_path) -> None:
     t_switch = float(attrs["switch_time"]) if "switch_time" in attrs else float(t[stage == 1][-1])
     fig = grain_figure(dump_path, float(attrs["dt"]),
                        {"on the slope, at the switch to the flat plane": t_switch,
-                        f"on the flat plane, the dump frame nearest the stop (|v_COM| < v_stop at {float(t[-1]):.2f} s)":
-                        float(t[-1])},
+                        f"on the flat plane, at rest (|v_COM| < v_stop at {float(t[-1]):.4f} s)": float(t[-1])},
                        title=f"h = {float(attrs['h_d']):g} d, θ = {float(attrs['theta']):g}°, "
                              f"width {float(attrs['width_d']):g} d, seed {attrs.get('seed', '?')}")
     save_figure(fig, figure_path)
