@@ -92,3 +92,48 @@ def test_flow_rule_fit_recovers_beta_gamma_and_keeps_only_thick_flows():
 def test_froude_number():
     assert thr.froude(1.0, 1.0, 0.0, g=9.81) == pytest.approx(1 / math.sqrt(9.81))
     assert thr.froude(2.0, 4.0, 60.0, g=1.0) == pytest.approx(2.0 / math.sqrt(2.0))
+
+
+def test_report_from_synthetic_outcomes(tmp_path):
+    """write_report end to end on outcomes drawn from a known h_stop(theta) (Pouliquen's law by hand)
+    and a logistic in h: the fitted law and every output file come back."""
+    import csv
+    import json
+    from pathlib import Path
+
+    from analysis.post.threshold import CASE_COLUMNS
+    from analysis.science.threshold_report import write_report
+
+    rng = np.random.default_rng(11)
+    t1, t2, L = 16.0, 19.0, 1.5
+    paths = []
+    for protocol, shift in (("stop", 0.0), ("start", 4.0)):
+        for theta in (16.5, 16.75, 17.0, 17.25, 17.5):
+            h_true = _pouliquen_by_hand(theta, t1, t2, L) + shift
+            for h_d in np.linspace(0.5 * h_true, 1.5 * h_true, 6):
+                for seed in range(1, 9):
+                    flowing = int(rng.random() < 1 / (1 + math.exp(-(h_d - h_true) / (0.1 * h_true))))
+                    row = {c: 0.0 for c in CASE_COLUMNS}
+                    row.update(scene=protocol, case=f"h{h_d:.3g}_theta{theta}_s{seed}", protocol=protocol, theta=theta,
+                               h_d=float(h_d), seed=seed, outcome="x", flowing=flowing, h_measured_d=float(h_d),
+                               d=0.1, g=9.81)
+                    path = tmp_path / f"{protocol}_{theta}_{h_d:.4f}_{seed}.json"
+                    path.write_text(json.dumps(row))
+                    paths.append(path)
+    root = Path(__file__).resolve().parents[1] / "docs" / "paper" / "tables"
+    out = {k: tmp_path / f"{k}.out" for k in ("cases", "points", "thresholds", "flow_rule_cases", "fits", "summary")}
+    out["figure"] = tmp_path / "fig.png"
+    fits = write_report(paths, root / "fig3_ensemble.csv", root / "calibration_cases.csv", out)
+    pq = fits["pouliquen_stop"]
+    for name, true in (("theta1", t1), ("theta2", t2), ("L", L)):
+        assert abs(pq[name] - true) < 4 * pq[f"{name}_se"], (name, pq[name], pq[f"{name}_se"])
+    assert fits["pouliquen_start"] is not None and fits["n_runs"] == len(paths)
+    with open(out["flow_rule_cases"]) as fh:
+        flows = list(csv.DictReader(fh))
+    with open(root / "fig3_ensemble.csv") as fh, open(root / "calibration_cases.csv") as fh2:
+        assert len(flows) == len(list(csv.DictReader(fh))) + len(list(csv.DictReader(fh2)))
+    # flows at angles outside 16.5-17.5 deg are marked extrapolated and never fitted
+    for f in flows:
+        if not 16.5 <= float(f["theta"]) <= 17.5:
+            assert f["in_fit"] == "False" and "extrapolated" in f["regime"]
+    assert out["figure"].stat().st_size > 10000

@@ -123,21 +123,27 @@ def froude(u, h, theta_deg, g: float = 9.81):
     return np.asarray(u, float) / np.sqrt(g * np.asarray(h, float) * np.cos(np.radians(np.asarray(theta_deg, float))))
 
 
-def flow_rule_fit(h_d, theta_deg, fr, fr_se, pouliquen: dict, n_draws: int = 2000, seed: int = 0) -> dict:
+def flow_rule_fit(h_d, theta_deg, fr, fr_se, pouliquen: dict, n_draws: int = 2000, seed: int = 0,
+                  theta_range: tuple[float, float] | None = None) -> dict:
     """Fr = beta h / h_stop(theta) - Gamma on the flows with h / h_stop >= H_OVER_HSTOP_MIN.
 
     ``h_d`` [d], ``theta_deg``, ``fr`` and its error ``fr_se``; ``pouliquen``: a
-    :func:`pouliquen_fit` of h_stop.  Weighted least squares at the fitted h_stop (beta, Gamma,
+    :func:`pouliquen_fit` of h_stop; ``theta_range`` [deg]: only flows at angles inside it are
+    used (where h_stop was measured, not extrapolated).  Weighted least squares at the fitted h_stop (beta, Gamma,
     their covariance, chi2, dof), then the spread of (beta, Gamma) over ``n_draws`` draws of
     Pouliquen's parameters from their covariance (``*_se_hstop``), combined in quadrature into
     ``*_se_total``.  Needs >= 3 flows in range (a line and one degree of freedom)."""
     h_d, theta = np.asarray(h_d, float), np.asarray(theta_deg, float)
     fr, fr_se = np.asarray(fr, float), np.asarray(fr_se, float)
     p = np.array([pouliquen["theta1"], pouliquen["theta2"], pouliquen["L"]])
+    inside = np.ones(theta.size, bool)
+    if theta_range is not None:
+        inside = (theta >= theta_range[0] - 1e-9) & (theta <= theta_range[1] + 1e-9)
 
     def fit(params):
-        x = h_d / pouliquen_h(theta, *params)
-        use = x >= H_OVER_HSTOP_MIN
+        with np.errstate(divide="ignore"):
+            x = h_d / pouliquen_h(theta, *params)
+        use = np.isfinite(x) & (x >= H_OVER_HSTOP_MIN) & inside
         if use.sum() < 3:
             return None, use, x
         A = np.column_stack([x[use], -np.ones(use.sum())]) / fr_se[use, None]

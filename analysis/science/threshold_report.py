@@ -87,26 +87,40 @@ def steady_flows(fig3_rows: list[dict], calibration_rows: list[dict], d: float, 
     return out
 
 
-def flow_rule(flows: list[dict], pq_stop: dict) -> tuple[dict, list[dict]]:
-    """The flow-rule fit and the table of every flow's h / h_stop (with its error from Pouliquen's
-    covariance, by the delta method on log h_stop)."""
-    fit = thr.flow_rule_fit([f["h_d"] for f in flows], [f["theta"] for f in flows], [f["Fr"] for f in flows],
-                            [f["Fr_se"] for f in flows], pq_stop)
+def flow_rule(flows: list[dict], pq_stop: dict, theta_range: tuple[float, float]) -> tuple[dict | None, list[dict]]:
+    """Every flow's h / h_stop (error from Pouliquen's covariance, delta method) and, when at least
+    three flows qualify, the flow-rule fit on those at h >= 3 h_stop inside ``theta_range`` (the
+    angles where h_stop was measured); the fit is None (with the reason) otherwise."""
     p = np.array([pq_stop["theta1"], pq_stop["theta2"], pq_stop["L"]])
     cov = np.asarray(pq_stop["cov"])
+    try:
+        fit = thr.flow_rule_fit([f["h_d"] for f in flows], [f["theta"] for f in flows], [f["Fr"] for f in flows],
+                                [f["Fr_se"] for f in flows], pq_stop, theta_range=theta_range)
+        used, reason = fit["used"], ""
+    except ValueError as exc:
+        fit, used, reason = None, [False] * len(flows), str(exc)
     table = []
-    for f, x, used in zip(flows, fit["h_over_hstop"], fit["used"]):
+    for f, in_fit in zip(flows, used):
         h_stop = float(thr.pouliquen_h(f["theta"], *p))
+        steps = np.diag(1e-4 * np.maximum(np.abs(p), 1e-3))
         grad = np.array([(thr.pouliquen_h(f["theta"], *(p + e)) - thr.pouliquen_h(f["theta"], *(p - e))) / (2 * e[i])
-                         for i, e in enumerate(np.diag(1e-4 * np.maximum(np.abs(p), 1e-3)))])
+                         for i, e in enumerate(steps)])
         h_stop_se = float(math.sqrt(max(grad @ cov @ grad, 0.0)))
+        x = f["h_d"] / h_stop if h_stop > 0 else math.inf
+        inside = theta_range[0] - 1e-9 <= f["theta"] <= theta_range[1] + 1e-9
+        if not inside:
+            regime = "h_stop extrapolated beyond the measured angles"
+        elif x >= thr.H_OVER_HSTOP_MIN:
+            regime = "h >= 3 h_stop"
+        else:
+            regime = "h < 3 h_stop (near the threshold)"
         table.append({**{k: f[k] for k in ("source", "scene", "case", "theta", "h_d", "thickness", "n_seeds",
                                            "u", "u_se", "Fr", "Fr_se")},
                       "h_stop_d": h_stop, "h_stop_se_d": h_stop_se, "h_over_hstop": x,
-                      "h_over_hstop_se": x * h_stop_se / h_stop, "in_fit": bool(used),
-                      "Fr_rule": fit["beta"] * x - fit["Gamma"],
-                      "regime": "h >= 3 h_stop" if used else "h < 3 h_stop (near the threshold)"})
-    return fit, table
+                      "h_over_hstop_se": x * h_stop_se / h_stop if h_stop > 0 else math.nan,
+                      "h_stop_measured_angle": inside, "in_fit": bool(in_fit),
+                      "Fr_rule": fit["beta"] * x - fit["Gamma"] if fit else math.nan, "regime": regime})
+    return (fit, reason), table
 
 
 def figure(points, thresholds, fits, flow_table, path) -> None:
@@ -135,14 +149,16 @@ def figure(points, thresholds, fits, flow_table, path) -> None:
     ax.set(xlabel="theta [deg]", ylabel="threshold thickness [d]", yscale="log")
     ax.legend(fontsize=8)
     ax = axes[1, 1]
-    if flow_table:
+    finite = [f for f in flow_table if math.isfinite(f["h_over_hstop"])]
+    if finite and fits.get("flow_rule"):
         for used, marker in ((True, "o"), (False, "x")):
-            sel = [f for f in flow_table if f["in_fit"] is used]
+            sel = [f for f in finite if f["in_fit"] is used]
             ax.errorbar([f["h_over_hstop"] for f in sel], [f["Fr"] for f in sel],
                         xerr=[f["h_over_hstop_se"] for f in sel], yerr=[f["Fr_se"] for f in sel], ls="none",
-                        marker=marker, capsize=2, label="fitted (h ≥ 3 h_stop)" if used else "h < 3 h_stop")
+                        marker=marker, capsize=2,
+                        label="fitted (h ≥ 3 h_stop, measured angle)" if used else "not fitted")
         rule = fits["flow_rule"]
-        x = np.linspace(0, max(f["h_over_hstop"] for f in flow_table) * 1.05, 50)
+        x = np.linspace(0, max(f["h_over_hstop"] for f in finite) * 1.05, 50)
         ax.plot(x, rule["beta"] * x - rule["Gamma"], "-", label=f"Fr = {rule['beta']:.3g} h/h_stop − {rule['Gamma']:.3g}")
         ax.plot(x, thr.POULIQUEN_BETA_GLASS * x, ":", label="Pouliquen (1999), glass beads: 0.136 h/h_stop")
         ax.set(xlabel="h / h_stop(theta)", ylabel="Fr = u / sqrt(g h cos theta)")
@@ -177,13 +193,16 @@ def summary_md(thresholds, fits, flow_table) -> str:
         else:
             parts.append(f"Pouliquen's law for {LABEL[protocol]}: not fitted (fewer than 4 angles with a threshold).")
     rule = fits.get("flow_rule")
+    if not rule and "flow_rule_not_fitted" in fits:
+        parts += ["", f"Flow rule: not fitted ({fits['flow_rule_not_fitted']})."]
+    if flow_table:
+        parts += ["", _md_table(flow_table, ["source", "case", "theta", "h_d", "h_stop_d", "h_over_hstop", "Fr",
+                                             "Fr_rule", "regime"])]
     if rule:
         parts += ["", f"Flow rule on {rule['n_used']} steady flows with h ≥ 3 h_stop: beta = {rule['beta']:.3g} ± "
                       f"{rule['beta_se_total']:.2g}, Gamma = {rule['Gamma']:.3g} ± {rule['Gamma_se_total']:.2g} "
                       f"(errors: the flows' and h_stop's in quadrature; chi2 = {rule['chi2']:.3g}, dof {rule['dof']}); "
-                      f"Pouliquen (1999), glass beads: beta = {thr.POULIQUEN_BETA_GLASS}, Gamma = 0.", "",
-                  _md_table(flow_table, ["source", "case", "theta", "h_d", "h_stop_d", "h_over_hstop", "Fr", "Fr_rule",
-                                         "in_fit"])]
+                      f"Pouliquen (1999), glass beads: beta = {thr.POULIQUEN_BETA_GLASS}, Gamma = 0."]
     return "\n".join(parts) + "\n"
 
 
@@ -193,10 +212,32 @@ def _atomic_text(path, text: str) -> None:
     os.replace(tmp, path)
 
 
+def run_costs(benchmark_paths) -> dict:
+    """Sums over the LAMMPS rules' snakemake benchmark files (those that exist): wall time [s] and
+    CPU time [s] of each whole job (LAMMPS and its Python launcher), and how many were found."""
+    wall = cpu = 0.0
+    found = 0
+    for path in benchmark_paths:
+        if not Path(path).exists():
+            continue
+        rows = _read_csv_tsv(path)
+        if rows:
+            found += 1
+            wall += float(rows[-1]["s"])
+            cpu += float(rows[-1]["cpu_time"])
+    return {"jobs_with_benchmark": found, "run_wall_s_total": wall, "run_cpu_s_total": cpu}
+
+
+def _read_csv_tsv(path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh, delimiter="\t"))
+
+
 def write_report(outcome_paths, fig3_csv, calibration_csv, paths: dict, d: float | None = None,
-                 g: float | None = None) -> dict:
+                 g: float | None = None, benchmarks=()) -> dict:
     """Every output of the report (``paths``: cases, points, thresholds, flow_rule_cases, fits,
-    summary, figure); returns the fits.  ``d`` [m] and ``g`` [m/s^2]: the runs' own by default."""
+    summary, figure); returns the fits.  ``d`` [m] and ``g`` [m/s^2]: the runs' own by default;
+    ``benchmarks``: the runs' snakemake benchmark files (their costs go into the fits' JSON)."""
     rows = read_outcomes(outcome_paths)
     if not rows:
         raise ValueError("threshold report: no outcomes")
@@ -208,11 +249,16 @@ def write_report(outcome_paths, fig3_csv, calibration_csv, paths: dict, d: float
     flow_table: list[dict] = []
     if fits["pouliquen_stop"]:
         flows = steady_flows(_read_csv(fig3_csv), _read_csv(calibration_csv), d, g)
-        fits["flow_rule"], flow_table = flow_rule(flows, fits["pouliquen_stop"])
-        fits["flow_rule"] = {k: v for k, v in fits["flow_rule"].items() if k not in ("h_over_hstop", "used")}
+        measured = [t["theta"] for t in thresholds if t["protocol"] == "stop" and math.isfinite(t["h50_d"])]
+        (rule, reason), flow_table = flow_rule(flows, fits["pouliquen_stop"], (min(measured), max(measured)))
+        if rule:
+            fits["flow_rule"] = {k: v for k, v in rule.items() if k not in ("h_over_hstop", "used")}
+        else:  # too few flows at h >= 3 h_stop: said, not hidden
+            fits["flow_rule_not_fitted"] = reason
     fits["pouliquen_beta_glass"] = thr.POULIQUEN_BETA_GLASS
     fits["n_runs"] = len(rows)
     fits["lammps_loop_s_total"] = float(sum(r["loop_s"] for r in rows))
+    fits.update(run_costs(benchmarks))
     write_csv(rows, paths["cases"])
     write_csv(points, paths["points"])
     write_csv(thresholds, paths["thresholds"])

@@ -79,6 +79,9 @@ rule threshold_summary:
         code=[Path(workflow.basedir) / "analysis" / "science" / name for name in ("threshold.py", "threshold_report.py")],
     output:
         **{key: f"results/threshold/{name}" for key, name in THRESHOLD_OUT.items()},
+    params:
+        # the runs' costs, summed into fits.json (read if present; not a rerun trigger)
+        benchmarks=[f"benchmarks/threshold/{s}/{n}/threshold_run.tsv" for s, n in THRESHOLDS],
     conda:
         "../envs/longrunout.yaml"
     log:

@@ -8,4 +8,5 @@ sm = snakemake  # noqa: F821
 with logged(sm):
     print(write_report([f"{p}/outcome.json" for p in sm.input.raw], sm.input.fig3, sm.input.calibration,
                        {key: getattr(sm.output, key) for key in ("cases", "points", "thresholds", "flow_rule_cases",
-                                                                 "fits", "summary", "figure")}))
+                                                                 "fits", "summary", "figure")},
+                       benchmarks=sm.params.benchmarks))
