@@ -164,7 +164,7 @@ def test_performance_doc_is_generated_from_the_tracked_files(tmp_path):
     out = tmp_path / "performance.md"
     docs.performance_doc(out, studies=dict(suite.studies), **files)
     assert out.read_text() == (ROOT / "docs" / "performance.md").read_text(), (
-        "docs/performance.md differs from what bench/lrobench/docs.py makes of bench/results/: regenerate it "
+        "docs/performance.md differs from what bench/lrobench/docs/ makes of bench/results/: regenerate it "
         "with `.venv/bin/snakemake -s bench/Snakefile --directory bench -j1 ../docs/performance.md`")
 
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import yaml
 
-from lrobench import docs
+from lrobench.docs import accuracy
 from lrobench.performance import paired, validation
 from lrobench.suite import Suite
 from lrobench.tables import read_csv
@@ -180,10 +180,10 @@ def test_tables_and_the_document_say_not_resolved_never_zero(tmp_path):
     assert len(read_csv(out["_runs.csv"])) == 3
     caption = out[".md"].read_text().splitlines()[0]
     assert f"`{FID}`" in caption and f"reference `{REF}`" in caption
-    text = docs._verdicts(row)
+    text = accuracy.verdicts(row)
     assert "not resolved" in text and "aim is met" in text
     # the section of performance.md comes from the files alone
-    section = "\n".join(docs._validation({"validation": [str(p) for p in out.values()]}))
+    section = "\n".join(accuracy.validation_section({"validation": [str(p) for p in out.values()]}))
     assert "Validation of the default fidelity where it is hardest" in section and "not resolved" in section
 
 
