@@ -103,3 +103,26 @@ def test_model_band_carries_the_other_form_through_the_theory():
     assert float(b.form_delta) == pytest.approx(v(form.rheology()) - v(m.rheology()), rel=1e-12)
     assert float(b.sd) > float(b.sd_cov) > 0
     assert np.isnan(model_band(v, m).form_delta) and float(model_band(v, m).sd) == pytest.approx(float(b.sd_cov))
+
+
+def test_model_band_of_a_loaded_file_carries_the_form_spread(tmp_path):
+    import json
+
+    from analysis.science.models import load_models
+
+    block = {"parameters": ["mu0", "beta", "nu"], "mu0": 0.27, "beta": 0.8, "nu": 0.79,
+             "cov": np.diag([1e-6, 1e-4, 1e-6]).tolist()}
+    alt = {"form": "saturating", "model": {"mu0": 0.289, "beta": 0.904, "nu": 0.79}}
+    (tmp_path / "r.json").write_text(json.dumps({"models": {"paper": block}, "form_alternative": alt}))
+    m = load_models(tmp_path / "r.json")["paper"]
+
+    def v(rh):
+        return theory.steady_com_velocity(4.8, 0.1, 17.0, rh)
+
+    b, bare = m.band(v), m.band(v, with_form=False)
+    delta = v(theory.Rheology(mu0=0.289, beta=0.904, nu=0.79)) - v(m.rheology())
+    assert float(b.form_delta) == pytest.approx(delta, rel=1e-12)
+    assert float(b.sd) == pytest.approx(np.hypot(float(bare.sd), delta), rel=1e-12)
+    # z of the 1σ level (0.682689492) is 1 to 1e-9
+    assert float(b.hi - b.central) == pytest.approx(np.hypot(float(bare.hi - bare.central), delta), rel=1e-8)
+    assert bare.form_delta is None

@@ -49,10 +49,30 @@ class Band:
     method: str
     n_ok: int
     n_rejected: int
+    # fn(other form of mu(I)) - central, when the band carries the fit-form spread (``with_form_spread``)
+    form_delta: np.ndarray | None = None
 
     def as_dict(self) -> dict:
         return {"central": self.central, "lo": self.lo, "hi": self.hi, "sd": self.sd, "level": self.level,
-                "method": self.method, "n_ok": self.n_ok, "n_rejected": self.n_rejected}
+                "method": self.method, "n_ok": self.n_ok, "n_rejected": self.n_rejected,
+                "form_delta": self.form_delta}
+
+
+def with_form_spread(band: Band, fn, form_params: dict) -> Band:
+    """``band`` widened by the fit-form spread delta = fn(form_params) - central, in quadrature:
+    sd -> hypot(sd, delta), each half-width h -> hypot(h, z delta) (z of the band's level).
+    A form for which fn raises ValueError (no flow at this angle) leaves the band as it is (form_delta NaN)."""
+    c = np.asarray(band.central, float)
+    try:
+        delta = np.asarray(fn(dict(form_params)), float) - c
+    except ValueError:
+        return Band(band.central, band.lo, band.hi, band.sd, band.level, band.method, band.n_ok, band.n_rejected,
+                    np.full_like(c, np.nan))
+    z = float(stats.norm.ppf(0.5 + 0.5 * band.level))
+    lo = c - np.hypot(c - np.asarray(band.lo, float), z * delta)
+    hi = c + np.hypot(np.asarray(band.hi, float) - c, z * delta)
+    return Band(central=band.central, lo=lo, hi=hi, sd=np.hypot(np.asarray(band.sd, float), delta), level=band.level,
+                method=band.method, n_ok=band.n_ok, n_rejected=band.n_rejected, form_delta=delta)
 
 
 def _vector(params, names):

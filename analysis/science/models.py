@@ -102,6 +102,9 @@ class Model:
     name: str
     params: dict
     cov: np.ndarray = field(repr=False)
+    # mu0, beta, nu of the other fitted form of mu(I) (``load_models`` sets it from the file): ``band``
+    # then carries the fit-form spread with the covariance 1σ (bands.CalibrationBand)
+    form: dict | None = field(default=None, repr=False)
 
     def __post_init__(self):
         self.params = {k: float(v) for k, v in self.params.items()}
@@ -160,21 +163,30 @@ class Model:
         return float(self.rheology_at(h_flow, d).slip_length_d)
 
     def band(self, fn, mass_h=None, d=None, **kw):
-        """theory_band of fn(rheology) over this model's covariance (fn gets a theory.Rheology).
+        """theory_band of fn(rheology) over this model's covariance (fn gets a theory.Rheology), widened by
+        the fit-form spread when the model knows its other form (``form``; ``with_form=False``: not).
 
         For a proportional model pass ``mass_h`` (= h nu_settled, mass per unit width / rho_p [m]) and
         ``d`` [m]: each parameter set gets the slip length of h_flow = mass_h / nu (the sampled nu),
         as the theory's thickness follows nu (module docstring of the models).  Other models ignore them.
         """
-        from analysis.science.bands import theory_band
+        from analysis.science.bands import theory_band, with_form_spread
 
+        with_form = kw.pop("with_form", True)
         if self.needs_thickness:
             if mass_h is None or d is None:
                 raise ValueError(f"model {self.name}: slip length proportional to h_flow, band needs mass_h and d")
             kw.setdefault("bounds", {"slip_ratio": (0.0, math.inf)})
-            return theory_band(lambda p: fn(rheology_from(p, float(mass_h) / p["nu"], d)), self.params, self.cov,
-                               **kw)
-        return theory_band(lambda p: fn(rheology_from(p)), self.params, self.cov, **kw)
+
+            def f(p):
+                return fn(rheology_from(p, float(mass_h) / p["nu"], d))
+        else:
+            def f(p):
+                return fn(rheology_from(p))
+        b = theory_band(f, self.params, self.cov, **kw)
+        if with_form and self.form:
+            b = with_form_spread(b, f, {**self.params, **self.form})
+        return b
 
     def label(self) -> str:
         e = self.errors
@@ -226,13 +238,20 @@ def as_model(rh, name=PAPER) -> Model:
 def load_models(path) -> dict:
     """{"paper": Model, "slip": Model (if present)} from ``rheology.json``.
 
+    Each model gets ``form``: mu0, beta, nu of the other fitted form of mu(I) (``saturating_form``),
+    so that its bands carry the fit-form spread; None when the file has no second form.
+
     Older files (one law, no ``models`` block) give the paper model with cov of (mu0, beta)
     from ``linear.cov`` and var(nu) = nu_err^2.
     """
     with open(path) as fh:
         r = json.load(fh)
     if "models" in r:
-        return {name: Model.from_json(name, block) for name, block in r["models"].items()}
+        models = {name: Model.from_json(name, block) for name, block in r["models"].items()}
+        form = _form_params(r)
+        for m in models.values():
+            m.form = form
+        return models
     cov = np.zeros((3, 3))
     lin = r.get("linear", {})
     if "cov" in lin:
@@ -275,9 +294,15 @@ def saturating_form(path, name=FORM) -> Model | None:
     """
     with open(path) as fh:
         r = json.load(fh)
+    p = _form_params(r)
+    return None if p is None else Model(name, p, np.zeros((3, 3)))
+
+
+def _form_params(r: dict) -> dict | None:
+    """mu0, beta, nu of the other form of a loaded rheology.json (``saturating_form``), or None."""
     alt = r.get("form_alternative")  # the theory's rheology.json (calibration.sources): the other form, as it is
     if alt and alt.get("model"):
-        return Model.from_json(name, alt["model"])
+        return {k: float(alt["model"][k]) for k in ("mu0", "beta", "nu")}
     sat = r.get("saturating") or {}
     if not sat.get("ok"):
         return None
@@ -287,5 +312,5 @@ def saturating_form(path, name=FORM) -> Model | None:
     I = np.linspace(float(rng[0]), float(rng[1]), 200)
     f = (float(sat["mu_2"]) - float(sat["mu_s"])) * I / (float(sat["I0"]) + I)
     beta = float(np.sum(I * f) / np.sum(I * I))
-    nu = load_models(path)[PAPER].params["nu"]
-    return Model(name, {"mu0": float(sat["mu_s"]), "beta": beta, "nu": nu}, np.zeros((3, 3)))
+    nu = float((r.get("models") or {}).get(PAPER, {}).get("nu", r.get("nu")))
+    return {"mu0": float(sat["mu_s"]), "beta": beta, "nu": nu}

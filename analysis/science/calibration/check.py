@@ -17,7 +17,8 @@ CHECK_NOTES = [
     "the window (5 blocks), combined over seeds; resolved = t sem over seeds (Student-t, 95 %, n − 1 "
     "degrees of freedom: ``ensemble.t_halfwidth``).",
     "Models: theory.steady_com_velocity(h_flow, d, theta) with h_flow = h nu_settled / nu_flow; *_sd = "
-    "1-sigma band from the full parameter covariance (linearised); err_* = v_model / v_DEM - 1 (signed).",
+    "1-sigma band from the full parameter covariance (linearised), in quadrature with the fit-form spread "
+    "when the model knows its other form of mu(I) (Model.band); err_* = v_model / v_DEM - 1 (signed).",
     "paper = mu(I), no slip (the default model); slip = mu(I) + Navier slip, one constant slip length ℓ fitted "
     "to the apparent slip; slip_proportional = mu(I) + Navier slip with ℓ = λ h_flow (one λ, i.e. one slip "
     "share u_slip/v_COM = 5λ/(2+5λ)) fitted to the same apparent slip with the same weights, each flow's "
