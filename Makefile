@@ -65,9 +65,11 @@ docs: venv
 # (tracked), raw runs into bench/raw/, docs/performance.md and docs/theory_accuracy.md
 # regenerated.  One job at a time (CPU timings); BENCH_CONFIG picks other configs,
 # e.g. BENCH_CONFIG="config/suite.yaml config/one_process.yaml" (no two-core studies).
+# The fitted maps are copied into the package (analysis/dem/data/, rule package_data).
 BENCH_CONFIG ?= config/suite.yaml
 bench: venv
-	cd bench && ../$(BIN)/snakemake -s Snakefile --directory . -j1 --configfile $(BENCH_CONFIG)
+	cd bench && ../$(BIN)/snakemake -s Snakefile --directory . -j1 --configfile $(BENCH_CONFIG) \
+	  all ../analysis/dem/data/cost_model.json ../analysis/dem/data/stability_map.json
 
 # Copy the figures, tables and calibration of the last run into docs/ (shown and cited in
 # the README): RESULTS=<folder> picks another run's results folder.
