@@ -74,7 +74,8 @@ def fit_slip_length(rows: list[dict]) -> dict:
     verdict = (f"one slip length ℓ = {mean:.3g} ± {err:.2g} d " + ("describes" if constant else "does NOT describe")
                + f" the first layer of the steady flows (χ²/dof = {chi2 / max(dof, 1):.3g}, p = {p:.2g}"
                + ("; trend " + "; ".join(trends) if trends else "") + ")")
-    return {"law": "u_first = ell gd_base", "ell_d": mean, "ell_d_err": err, "chi2": chi2, "dof": dof, "p_value": p,
+    return {"law": "u_first = ell gd_base", "ell_d": mean, "ell_d_err": err, "chi2": chi2, "dof": dof,
+            "chi2_dof": chi2 / dof if dof > 0 else float("nan"), "p_value": p,
             "slope_per_deg": st, "slope_per_deg_err": st_e, "slope_per_d": sh, "slope_per_d_err": sh_e,
             "n_flows": len(r), "constant": constant, "verdict": verdict,
             "error_inflation": "error × sqrt(χ²/dof) when χ²/dof > 1"}
