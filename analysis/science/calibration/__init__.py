@@ -7,7 +7,11 @@ One module per step, in the order a case goes through them:
 - ``mu_fit``: the linear law (Eq. 5) and the saturating law, with covariances;
 - ``slip_fit``: the two Navier slip laws and the test of one law for every flow;
 - ``calibrate``: the fits combined into ``Calibration`` (written as rheology.json), ``load_rheology``;
-- ``check``: the calibration check, steady v_COM of every flow against every model.
+- ``check``: the calibration check, steady v_COM of every flow against every model;
+- ``sources``: the calibration the theory uses (config key ``calibration``: plane shear or incline,
+  linear or saturating form), written as the theory's rheology.json;
+- ``basal_slip``: the base's own kinematics (first layer against basal stress and shear rate), two slip laws;
+- ``compare_sources``: plane shear against the incline calibration on the tracked tables (a command).
 
 Everything is re-exported here, so ``from analysis.science import calibration as cal`` reaches it all.
 """
