@@ -1,10 +1,11 @@
 """Figure 5 of Parez & Aharonov (2015), paired: flat-plane distance against exit energy, the
 flat-plane model started from each DEM case's own exit state (``analysis.science.paired``).
 
-Panel (a): L̄_COM against eps/(mu0 g) with eps the DEM's exit energy: DEM ensemble points (mean ±
-t interval, seed range), the Eq. 19 line with its band, and the solver and Eq. 18 started from
-the DEM's own exit state, drawn at the DEM's energy (the same state): the vertical gap between a
-DEM point and its model markers is the flat-plane error alone.  The slope-phase error (DEM exit
+Panel (a), log-log: L̄_COM against eps/(mu0 g) with eps the DEM's exit energy: DEM ensemble points (mean ±
+t interval, seed range; colour = h/h_thr, marker = theta, no text per point), the Eq. 19 line with its
+band, and the solver (x) and Eq. 18 (+) started from the DEM's own exit state, drawn at the DEM's
+energy (the same state): the vertical gap between a DEM point and its model markers is the
+flat-plane error alone.  The slope-phase error (DEM exit
 energy against the exact slope theory's) is a column of the tables.
 Panel (d): Eqs. 20-21 without theta, (L_COM tan(theta)/H_COM - 1)/(tan(theta)/mu0 - 1) against h/h_thr,
 with Eq. 20's 0.98 min(1, (h/h_thr)^3) and the solver of the same case (``reduced_runout``).
@@ -159,6 +160,22 @@ def _log_x(ax, x):
     ax.xaxis.set_minor_formatter(mticker.NullFormatter())
 
 
+THETA_MARKERS = {17.0: "v", 19.0: "o", 21.0: "D", 23.0: "s", 25.0: "^"}
+
+
+def _theta_marker(theta) -> str:
+    """The marker of a slope angle in panel (a) (one per angle of the paper's 17-25 degrees; 'P' otherwise)."""
+    return THETA_MARKERS.get(round(float(theta), 6), "P")
+
+
+def _ratio_norm(values):
+    """A log colour scale over the finite positive h/h_thr values (0.3-20 without any)."""
+    from matplotlib.colors import LogNorm
+
+    v = [x for x in values if math.isfinite(x) and x > 0]
+    return LogNorm(vmin=min(v) / 1.1, vmax=max(v) * 1.1) if v else LogNorm(vmin=0.3, vmax=20.0)
+
+
 def figure5(cases, rh, solver=True, slope_model=None, profiles=None):
     """Two panels (module docstring).  ``cases``: (com, attrs) per seed; ``rh``: the paper model;
     ``slope_model``: the law of the exact slope theory (default the paper's); ``profiles``:
@@ -187,37 +204,53 @@ def figure5(cases, rh, solver=True, slope_model=None, profiles=None):
         rows.append(row)
     ens = fig5_ensemble(rows)
     fig, ((ax, bx), (cx, dx)) = plt.subplots(2, 2, figsize=(11.5, 10.0))
-    xs = [rr["x_measured"] for rr in rows] + [e["x_measured_max"] for e in ens]
-    xmax = 1.15 * max([x for x in xs if math.isfinite(x)] + [1e-3])
-    xg = np.linspace(0.0, xmax, 50)
     mu0c = paper.params["mu0"]
     g = float(cases[0][1].get("g", 9.81)) if cases else 9.81
+    xs = [x for x in [rr["x_measured"] for rr in rows] + [e["x_measured_min"] for e in ens]
+          + [e["x_measured_max"] for e in ens] if math.isfinite(x) and x > 0]
+    lo, hi = (min(xs) / 1.6, max(xs) * 1.6) if xs else (1e-2, 1.0)
+    xg = np.logspace(math.log10(lo), math.log10(hi), 60)
     b19 = paper.band(lambda rr: xg * mu0c / rr.mu0)
     _band(ax, xg, b19, "k", "-", "Eq. 19: ε/(μ0 g) (band: σ of μ0)", lw=1.0)
+    # no text per point (they overlap): colour = h/h_thr, marker = θ (legend), seed range as thin bars
+    hx = [e["h_thr_ratio"] for e in ens]
+    norm = _ratio_norm(hx)
+    cmap = plt.cm.viridis
     for e in ens:
-        ax.plot([e["x_measured_min"], e["x_measured_max"]], [e["dem_L_flat_mean"]] * 2, "-", color="C0", lw=0.6,
-                alpha=0.5)
-        ax.plot([e["x_measured_mean"]] * 2, [e["dem_L_flat_min"], e["dem_L_flat_max"]], "-", color="C0", lw=0.6,
-                alpha=0.5)
-    xm = [e["x_measured_mean"] for e in ens]
-    ax.errorbar(xm, [e["dem_L_flat_mean"] for e in ens], xerr=[np.nan_to_num(e["x_measured_resolved"]) for e in ens],
-                yerr=[np.nan_to_num(e["dem_L_flat_resolved"]) for e in ens], fmt="o", ms=6, color="C0",
-                label="DEM (mean ± 95 % t interval over seeds)")
+        col = cmap(norm(e["h_thr_ratio"])) if math.isfinite(e["h_thr_ratio"]) else "0.5"
+        ax.plot([e["x_measured_min"], e["x_measured_max"]], [e["dem_L_flat_mean"]] * 2, "-", color=col, lw=0.6,
+                alpha=0.6)
+        ax.plot([e["x_measured_mean"]] * 2, [e["dem_L_flat_min"], e["dem_L_flat_max"]], "-", color=col, lw=0.6,
+                alpha=0.6)
+        ax.errorbar([e["x_measured_mean"]], [e["dem_L_flat_mean"]], xerr=[np.nan_to_num(e["x_measured_resolved"])],
+                    yerr=[np.nan_to_num(e["dem_L_flat_resolved"])], fmt=_theta_marker(e["theta"]), ms=6, color=col,
+                    mec="k", mew=0.4, elinewidth=0.8)
+        if solver:
+            ax.plot([e["x_measured_mean"]], [e["paired_solver_L_flat_mean"]], "x", color=col, ms=6)
+            ax.plot([e["x_measured_mean"]], [e["paired_eq18_mean"]], "+", color=col, ms=6, mew=0.9)
+    for th in sorted({float(e["theta"]) for e in ens}):
+        ax.plot([], [], _theta_marker(th), color="0.6", mec="k", mew=0.4, label=f"DEM, θ = {th:g}° (95 % t interval)")
     if solver:
-        ax.plot(xm, [e["paired_solver_L_flat_mean"] for e in ens], "x", color="C2", ms=7,
-                label="solver from the DEM's exit state")
-        ax.plot(xm, [e["paired_eq18_mean"] for e in ens], "s", mfc="none", color="C1",
-                label="Eq. 18 from the DEM's exit state")
-    for e in ens:
-        ax.annotate(f"{e['group']} (n={e['n_seeds']})", (e["x_measured_mean"], e["dem_L_flat_mean"]), fontsize=6,
-                    xytext=(3, -8), textcoords="offset points")
+        ax.plot([], [], "x", color="0.3", label="solver from the DEM's own exit state (paired)")
+        ax.plot([], [], "+", color="0.3", ms=6, label="Eq. 18 from the DEM's own exit state (paired)")
+    sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+    cax = ax.inset_axes([0.55, 0.07, 0.4, 0.03])  # inside the panel: no overlap with its neighbour
+    cb = fig.colorbar(sm, cax=cax, orientation="horizontal")
+    cb.set_label(r"colour: $h/h_{thr}$ (Eq. 15)", fontsize=7)
+    cb.ax.tick_params(labelsize=6.5)
+    cb.ax.xaxis.set_major_formatter(mticker.FormatStrFormatter("%g"))
+    cb.ax.xaxis.set_minor_formatter(mticker.NullFormatter())
+    _log_x(ax, [lo * 1.6, hi / 1.6])
+    ax.set_yscale("log")
+    ax.set_ylim(lo, hi)
+    ax.yaxis.set_major_locator(mticker.LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    ax.yaxis.set_major_formatter(mticker.FormatStrFormatter("%g"))
+    ax.yaxis.set_minor_formatter(mticker.NullFormatter())
     ax.set_xlabel(r"$\epsilon_s^k / (\mu_0 g)$ [m]  (DEM exit energy)")
     ax.set_ylabel(r"$\bar L_{COM}$ [m]")
-    ax.set_xlim(0, xmax)
-    ax.set_ylim(0, xmax)
     ax.set_title("(a) Figure 5: distance on the flat plane, paired at the DEM's exit state", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left")
-    ax.grid(alpha=0.3)
+    ax.legend(fontsize=6.5, loc="upper left")
+    ax.grid(alpha=0.3, which="both")
     Ix = [e["I_exit_mean"] for e in ens]
     bx.axhline(1.0, color="k", lw=0.8)
     bx.errorbar(Ix, [e["ratio_dem_eq19_measured_eps_mean"] for e in ens],
@@ -228,12 +261,12 @@ def figure5(cases, rh, solver=True, slope_model=None, profiles=None):
                 label="DEM / Eq. 19 at the mean-flow energy of the exit profile")
         bx.plot(Ix, [e["paired_solver_L_flat_mean"] / e["dem_L_flat_mean"] * e["ratio_dem_eq19_measured_eps_mean"]
                      for e in ens], "x", color="C2", label="paired solver / Eq. 19 at the total energy")
+    _log_x(bx, Ix)
     bx.set_xlabel(r"exit inertial number $I_{exit}$")
     bx.set_ylabel(r"$\bar L_{COM}$ / Eq. 19")
     bx.set_title("(b) Eq. 19 as a bound against the exit shear rate", fontsize=9)
-    bx.legend(fontsize=7, loc="lower left")
+    bx.legend(fontsize=7, loc="best")
     bx.grid(alpha=0.3)
-    hx = [e["h_thr_ratio"] for e in ens]
     cx.axhline(1.0, color="k", lw=0.8, label="Eq. 25, one mode (1.25)")
     cx.axhline(math.sqrt(2.0) / theory.eq25_prefactor(), color="k", ls="--", lw=0.8,
                label="t_s ≪ T limit of the full series (√2)")
@@ -247,7 +280,7 @@ def figure5(cases, rh, solver=True, slope_model=None, profiles=None):
     cx.set_xlabel(r"$h/h_{thr}$ (Eq. 15, paper's law)")
     cx.set_ylabel("v_COM at the foot / Eq. 25")
     cx.set_title("(c) Eq. 25 against h/h_thr (t_s ≪ T for h ≫ h_thr)", fontsize=9)
-    cx.legend(fontsize=7, loc="best")
+    cx.legend(fontsize=7, loc="best", framealpha=0.85)
     cx.grid(alpha=0.3)
     xg = np.logspace(np.log10(0.3), np.log10(20.0), 100)
     dx.plot(xg, theory.eq20_prefactor() * np.minimum(1.0, xg**3), "k-", lw=0.8,
@@ -258,10 +291,11 @@ def figure5(cases, rh, solver=True, slope_model=None, profiles=None):
         dx.plot(hx, [e["eq20_reduced_solver"] for e in ens], "x", color="C2", label="solver (own exit), same case")
     _log_x(dx, hx)
     dx.set_yscale("log")
+    dx.yaxis.set_major_formatter(mticker.FormatStrFormatter("%g"))
     dx.set_xlabel(r"$h/h_{thr}$ (Eq. 15, paper's law)")
     dx.set_ylabel(r"$(L_{COM}\tan\theta/H_{COM} - 1)/(\tan\theta/\mu_0 - 1)$")
     dx.set_title("(d) Eqs. 20-21: from H/tan θ (thin) to H/μ0 (thick)", fontsize=9)
-    dx.legend(fontsize=7, loc="lower right")
+    dx.legend(fontsize=7, loc="best", framealpha=0.85)
     dx.grid(alpha=0.3, which="both")
     fig.subplots_adjust(bottom=0.12, wspace=0.28, hspace=0.3)
     srcs = ",".join(sorted({str(rr["dem_switch_source"]) for rr in rows}))
