@@ -14,10 +14,12 @@ The paper's statements tested (``paper_rows``):
 * Eq. 23: L = R_i + L_COM + R_f (an identity of the measured lengths, docs/slide.md), with the
   paper's estimate R_i = (H - H_COM) / tan(theta) (H_COM the released COM height);
 * Eq. 24 in 2-D (theory.runout_2d): R_i + L_COM ~ H / mu0 and L = H / mu0 + R_f(A), with the
-  project's calibrated mu0 (docs/default_run/rheology.json) and the deposit's foot angle;
+  project's calibrated mu0 (docs/default_run/rheology.json; also the paper's 0.55) and the
+  deposit's foot angle;
 * strata order preserved (Campbell et al. 1995);
 * the foot angle set by the energy per unit mass rather than the geometry (the paper's conjecture):
-  the slope of alpha on ln(energy per unit mass at the foot of the slope), over every run.
+  the slope of alpha on ln(energy per unit mass at the foot of the slope) over the runs whose COM
+  leaves the slope, and on ln(the largest kinetic energy per unit mass) over every run.
 """
 from __future__ import annotations
 
@@ -33,12 +35,13 @@ from analysis.post.h5io import atomic_path
 from analysis.science.ensemble import T_INTERVAL_NOTE, mean_sem, t_quantile
 from analysis.science.tables import plus_minus, write_table
 
+PAPER_MU0 = 0.55  # the paper's mu0 (sand), beside the project's calibrated one
 QUANTITIES = ("A_i_d2", "A_f_d2", "L_d", "heim_ratio", "R_i_d", "L_com_d", "R_f_d", "H_com_d", "alpha_fit_deg",
-              "ke_foot_gd", "ke_foot_gH", "R_f_over_eq22", "R_i_over_paper", "RiLcom_over_H_mu0", "L_over_eq24",
+              "ke_foot_gd", "ke_foot_gH", "ke_max_gd", "RiLcom_over_H_mu0_paper", "R_f_over_eq22", "R_i_over_paper", "RiLcom_over_H_mu0", "L_over_eq24",
               "strata_rho", "order_rho", "slope_fraction", "detached_fraction", "stop_time", "loop_s", "cpu_s", "n_grains",
               "atoms")
 CASE_COLUMNS = ("scene", "case", "H_d", "theta", "seed", "n_grains", "atoms", "A_i_d2", "A_f_d2", "L_d", "heim_ratio",
-                "R_i_d", "L_com_d", "R_f_d", "H_com_d", "alpha_fit_deg", "alpha_fit_bins", "ke_foot_gd", "t_foot",
+                "R_i_d", "L_com_d", "R_f_d", "H_com_d", "alpha_fit_deg", "alpha_fit_bins", "ke_foot_gd", "ke_max_gd", "t_foot",
                 "R_f_over_eq22", "R_i_over_paper", "RiLcom_over_H_mu0", "L_over_eq24", "strata_rho", "order_rho",
                 "slope_fraction", "detached_fraction", "fill_time", "stop_time", "simulated_predicted_s", "steps",
                 "loop_s", "cpu_s", "cpu_predicted_s", "max_overlap_d_measured")
@@ -57,6 +60,7 @@ def read_case(path, mu0: float) -> dict:
         row[f"{k}_d"] = float(row[k]) / d
     row["A_i_d2"], row["A_f_d2"] = float(row["A_i"]) / d**2, float(row["A_f"]) / d**2
     row["ke_foot_gd"] = float(row["ke_foot"]) / (g * d)
+    row["ke_max_gd"] = float(row["ke_max"]) / (g * d)
     row["ke_foot_gH"] = float(row["ke_foot"]) / (g * float(row["H"]))
     alpha = float(row["alpha_fit_deg"])
     ok = math.isfinite(alpha) and alpha > 0
@@ -66,6 +70,7 @@ def read_case(path, mu0: float) -> dict:
     H_com_i = float(row["y_com_i"])  # released COM height above the valley floor
     row["R_i_over_paper"] = float(row["R_i"]) / ((float(row["H"]) - H_com_i) / math.tan(math.radians(row["theta"])))
     row["RiLcom_over_H_mu0"] = (float(row["R_i"]) + float(row["L_com"])) / (float(row["H"]) / mu0)
+    row["RiLcom_over_H_mu0_paper"] = (float(row["R_i"]) + float(row["L_com"])) / (float(row["H"]) / PAPER_MU0)
     L24 = float(theory.runout_2d(row["H"], row["A_f"], mu0=mu0, alpha_thr=alpha).L) if ok else math.nan
     row["L_over_eq24"] = float(row["L"]) / L24 if ok else math.nan
     row["path"] = str(path)
@@ -176,6 +181,8 @@ def paper_rows(rows: list[dict], trends: list[dict], mu0: float) -> list[dict]:
     s = mean_sem([r["RiLcom_over_H_mu0"] for r in rows])
     out.append(_pm_row(f"Eq. 24: R_i + L_COM ≈ H/μ₀ (μ₀ = {mu0:.3g}, the project's calibration)", "ratio 1", s,
                        _within(s, 1.0)))
+    s = mean_sem([r["RiLcom_over_H_mu0_paper"] for r in rows])
+    out.append(_pm_row(f"Eq. 24: R_i + L_COM ≈ H/μ₀ (the paper's μ₀ = {PAPER_MU0:g})", "ratio 1", s, _within(s, 1.0)))
     s = mean_sem([r["L_over_eq24"] for r in rows])
     out.append(_pm_row("Eq. 24 (2-D): L = H/μ₀ + (A_f/tan α)^½", "ratio 1", s, _within(s, 1.0)))
     s = mean_sem([r["strata_rho"] for r in rows])
@@ -183,7 +190,11 @@ def paper_rows(rows: list[dict], trends: list[dict], mu0: float) -> list[dict]:
     fit = linear_fit([math.log(r["ke_foot_gd"]) if r["ke_foot_gd"] > 0 else math.nan for r in rows],
                      [r["alpha_fit_deg"] for r in rows])
     e = {"mean": fit["slope"], "ci": fit["slope_ci"], "n": fit["n"]}
-    out.append(_pm_row("α set by the energy per unit mass (the paper's conjecture): dα/d ln ε_foot over every run",
+    out.append(_pm_row("α set by the energy per unit mass (the paper's conjecture): dα/d ln ε_foot [°], every run "
+                       "whose COM leaves the slope", "≠ 0 (a trend)", e, resolved(fit["slope"], fit["slope_ci"])))
+    fit = linear_fit([math.log(r["ke_max_gd"]) for r in rows], [r["alpha_fit_deg"] for r in rows])
+    e = {"mean": fit["slope"], "ci": fit["slope_ci"], "n": fit["n"]}
+    out.append(_pm_row("the same against the largest kinetic energy per unit mass ε_max: dα/d ln ε_max [°], every run",
                        "≠ 0 (a trend)", e, resolved(fit["slope"], fit["slope_ci"])))
     return out
 
@@ -233,6 +244,7 @@ def summarize_slides(deposits, rheology_json, outputs) -> dict:
                        "fits over every run with their 95 % t intervals (n − 2 dof). 'consistent' = the paper's "
                        "value inside the interval; 'not resolved' = the interval holds 0.", ""])
     fits = {"mu0": mu0, "cases": len(rows), "groups": len(ens), "trends": trends,
+            "trends_by_theta": {f"{t['theta']:g}": t for t in trends},
             "grains_max": max(int(r["n_grains"]) for r in rows), "atoms_max": max(int(r["atoms"]) for r in rows),
             "loop_s_total": sum(float(r["loop_s"]) for r in rows), "cpu_s_total": sum(float(r["cpu_s"]) for r in rows),
             "cpu_s_max": max(float(r["cpu_s"]) for r in rows),
@@ -241,7 +253,15 @@ def summarize_slides(deposits, rheology_json, outputs) -> dict:
             "strata_rho": mean_sem([r["strata_rho"] for r in rows]),
             "slope_fraction": mean_sem([r["slope_fraction"] for r in rows]),
             "alpha_vs_ln_ke_foot": linear_fit([math.log(r["ke_foot_gd"]) if r["ke_foot_gd"] > 0 else math.nan
-                                               for r in rows], [r["alpha_fit_deg"] for r in rows])}
+                                               for r in rows], [r["alpha_fit_deg"] for r in rows]),
+            "alpha_vs_ln_ke_max": linear_fit([math.log(r["ke_max_gd"]) for r in rows],
+                                             [r["alpha_fit_deg"] for r in rows]),
+            "runs_com_past_foot": sum(1 for r in rows if math.isfinite(r["ke_foot_gd"])),
+            "alpha": mean_sem([r["alpha_fit_deg"] for r in rows]),
+            "RiLcom_over_H_mu0": mean_sem([r["RiLcom_over_H_mu0"] for r in rows]),
+            "RiLcom_over_H_mu0_paper": mean_sem([r["RiLcom_over_H_mu0_paper"] for r in rows]),
+            "R_f_over_eq22": mean_sem([r["R_f_over_eq22"] for r in rows]),
+            "L_over_eq24": mean_sem([r["L_over_eq24"] for r in rows])}
     with atomic_path(outputs.fits) as tmp:
         Path(tmp).write_text(json.dumps(fits, indent=1, sort_keys=True, default=float) + "\n")
     slide_figures.figure(rows, ens, outputs.figure)

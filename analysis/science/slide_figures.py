@@ -25,7 +25,8 @@ def _plt():
 
 
 def figure(rows: list[dict], ens: list[dict], path) -> None:
-    """Four panels: L_COM, R_f, R_i against A (per angle, mean +- 95 % interval); H/L against A;
+    """Four panels: L_COM, R_f, R_i against A (per angle: seed means as lines, runs as points; the
+    intervals are in the tables); H/L against A;
     the foot angle against the energy per unit mass at the foot; R_f against the 2-D Eq. 22."""
     plt = _plt()
     fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
@@ -34,35 +35,37 @@ def figure(rows: list[dict], ens: list[dict], path) -> None:
     ax = axes[0, 0]
     for theta in thetas:
         sub = sorted((e for e in ens if e["theta"] == theta), key=lambda e: e["A_i_d2_mean"])
-        A = [e["A_i_d2_mean"] for e in sub]
+        runs = [r for r in rows if float(r["theta"]) == theta]
         for q, marker, label in (("L_com_d", "o", "L_COM"), ("R_f_d", "s", "R_f"), ("R_i_d", "^", "R_i")):
-            ax.errorbar(A, [e[f"{q}_mean"] for e in sub], yerr=[np.nan_to_num(e[f"{q}_ci"]) for e in sub],
-                        fmt=marker + "-", color=colours[theta], capsize=3, ms=5,
-                        label=f"{label}, θ = {theta:g}°" if len(thetas) < 3 or label == "R_f" else None,
-                        mfc="none" if q == "R_i_d" else None)
+            ax.plot([e["A_i_d2_mean"] for e in sub], [e[f"{q}_mean"] for e in sub], marker + "-", color=colours[theta],
+                    ms=5, mfc="none" if q == "R_i_d" else None, label=f"θ = {theta:g}°" if q == "R_f_d" else None)
+            ax.plot([r["A_i_d2"] for r in runs], [r[q] for r in runs], marker, color=colours[theta], ms=2.5, alpha=0.4)
     A_all = np.array([r["A_i_d2"] for r in rows])
     a_line = np.geomspace(A_all.min() * 0.8, A_all.max() * 1.25, 50)
     ax.plot(a_line, a_line**0.5, "k:", label="∝ A^½ (fixed geometry, no volume effect)")
     ax.set(xscale="log", yscale="log", xlabel="cross-section area A [d²]", ylabel="length [d]",
-           title="runout decomposition (Eq. 23): L_COM ○, R_f □, R_i △")
+           title="Eq. 23 parts: L_COM ○, R_f □, R_i △ (lines: seed means)")
     ax.legend(fontsize=7)
     ax = axes[0, 1]
     for theta in thetas:
         sub = sorted((e for e in ens if e["theta"] == theta), key=lambda e: e["A_i_d2_mean"])
-        ax.errorbar([e["A_i_d2_mean"] for e in sub], [e["heim_ratio_mean"] for e in sub],
-                    yerr=[np.nan_to_num(e["heim_ratio_ci"]) for e in sub], fmt="o-", capsize=3,
-                    color=colours[theta], label=f"θ = {theta:g}°")
-    ax.set(xscale="log", xlabel="A [d²]", ylabel="H/L", title="Heim's ratio against the volume")
+        runs = [r for r in rows if float(r["theta"]) == theta]
+        ax.plot([e["A_i_d2_mean"] for e in sub], [e["heim_ratio_mean"] for e in sub], "o-", color=colours[theta],
+                label=f"θ = {theta:g}°")
+        ax.plot([r["A_i_d2"] for r in runs], [r["heim_ratio"] for r in runs], "o", color=colours[theta], ms=2.5,
+                alpha=0.4)
+    ax.set(xscale="log", xlabel="A [d²]", ylabel="H/L", title="Heim's ratio against the volume (lines: seed means)")
     ax.legend(fontsize=7)
     ax = axes[1, 0]
     for theta in thetas:
         sub = [r for r in rows if float(r["theta"]) == theta]
-        sc = ax.scatter([r["ke_foot_gd"] for r in sub], [r["alpha_fit_deg"] for r in sub], color=colours[theta],
-                        s=[12 + 30 * np.log10(r["A_i_d2"] / A_all.min() + 1) for r in sub], label=f"θ = {theta:g}°",
-                        alpha=0.8)
-    del sc
-    ax.set(xscale="log", xlabel="kinetic energy per unit mass at the foot of the slope ε_foot [g d]",
-           ylabel="foot angle α [deg] (distal fit)", title="foot angle against energy per unit mass (size ∝ log A)")
+        size = [12 + 30 * np.log10(r["A_i_d2"] / A_all.min() + 1) for r in sub]
+        ax.scatter([r["ke_foot_gd"] for r in sub], [r["alpha_fit_deg"] for r in sub], color=colours[theta],
+                   s=size, label=f"ε_foot, θ = {theta:g}°", alpha=0.8)
+        ax.scatter([r["ke_max_gd"] for r in sub], [r["alpha_fit_deg"] for r in sub], facecolors="none",
+                   edgecolors=colours[theta], s=size, label=f"ε_max, θ = {theta:g}°" if theta == thetas[0] else None)
+    ax.set(xscale="log", xlabel="kinetic energy per unit mass [g d]", ylabel="foot angle α [deg] (distal fit)",
+           title="α against ε: at the foot ● (COM past it), largest ○; size ∝ log A", )
     ax.legend(fontsize=7)
     ax = axes[1, 1]
     for theta in thetas:
@@ -109,13 +112,13 @@ def deposit_pictures(rows: list[dict], path, theta: float | None = None) -> None
         ax.set_title(f"H = {H_d:g} d, A = {r['A_i_d2']:.0f} d²: L_COM = {r['L_com_d']:.0f} d, R_f = {r['R_f_d']:.0f} d, "
                      f"α = {r['alpha_fit_deg']:.1f}°, strata ρ = {r['strata_rho']:.2f}", fontsize=9, loc="left")
     axes[-1, 0].set_xlabel(f"x / H from the top of the scarp (θ = {theta:g}°)")
-    fig.colorbar(ec, ax=axes[:, 0].tolist(), label="height in the released layer / its thickness", shrink=0.8)
+    fig.colorbar(ec, ax=axes[:, 0].tolist(), label="height in the layer / h", shrink=0.8)
     _save(fig, path)
 
 
 def series_figure(rows: list[dict], path) -> None:
     """COM and front (rightmost grain centre) against time for the first seed of each (H, theta),
-    lengths over H and time over sqrt(H/g); the foot of the slope marked."""
+    from the foot of the slope, lengths over H and time over sqrt(H/g)."""
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     first: dict = {}
@@ -126,11 +129,13 @@ def series_figure(rows: list[dict], path) -> None:
         tau = (H / g) ** 0.5
         t = np.asarray(r["arr_time"]) / tau
         for ax, key in zip(axes, ("x_com", "front")):
-            ax.plot(t, np.asarray(r[f"arr_{key}"]) / H, lw=1, label=f"θ = {theta:g}°, H = {H_d:g} d")
+            ax.plot(t, (np.asarray(r[f"arr_{key}"]) - float(r["x_foot"])) / H, lw=1,
+                    label=f"θ = {theta:g}°, H = {H_d:g} d")
     for ax, name in zip(axes, ("COM", "front (rightmost grain centre)")):
-        ax.axhline(1 / np.tan(np.radians(30)), color="k", ls=":", lw=0.8)
-        ax.set(xlabel="t / (H/g)^½", ylabel=f"x_{name.split()[0]} / H", title=f"{name} from the top of the scarp")
-    axes[0].text(0.02, 1 / np.tan(np.radians(30)), " foot of a 30° slope", fontsize=7, va="bottom")
+        ax.axhline(0.0, color="k", ls=":", lw=0.8)
+        ax.set(xlabel="t / (H/g)^½", ylabel=f"(x_{name.split()[0]} − x_foot) / H",
+               title=f"{name}, from the foot of the slope")
+    axes[0].text(0.02, 0.0, " foot of the slope", fontsize=7, va="bottom")
     axes[1].legend(fontsize=6, ncol=2)
     fig.tight_layout()
     _save(fig, path)
