@@ -28,11 +28,18 @@ ranks: 1
 
 slide:
   volume:
-    description: "Volume sweep at 30 deg: H = 24 to 135 d at thickness_ratio 0.25 (A over 1.5 decades), 3 seeds"
+    description: "Volume sweep at 30 deg: H = 24 to 88 d at thickness_ratio 0.25, 3 seeds"
     fidelity: fast
-    H_d: [24, 36, 56, 88, 135]
+    H_d: [24, 36, 56, 88]
     theta: [30]
     seed: [1, 2, 3]
+    thickness_ratio: 0.25
+  volume_large:
+    description: "The largest volume of the sweep at 30 deg: H = 135 d (A 1.5 decades above H = 24 d), 1 seed"
+    fidelity: fast
+    H_d: [135]
+    theta: [30]
+    seed: [1]
     thickness_ratio: 0.25
   angle:
     description: "Slope angle at the three smallest volumes: 20, 25 and 35 deg, 2 seeds"
