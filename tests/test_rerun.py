@@ -58,8 +58,8 @@ def expected(config: dict, scenes, rules=LAMMPS, packings=False) -> set[str]:
             jobs.add(f"depth_profiles:{label}")
         if c.outputs["dumps_every_s"] is not None:
             jobs.add(f"dump_profiles:{label}")
-            if c.scene == "deceleration":  # the grain picture, from the dump and com.h5
-                jobs.add(f"grain_picture:{label}")
+            if c.scene == "deceleration":  # the grain picture and the animation, from the dump and com.h5
+                jobs |= {f"grain_picture:{label}", f"animation:{label}"}
         if packings:
             jobs |= {f"initial_packing:{c.fidelity}/{c.packing}", f"settle:{c.fidelity}/{c.packing}"}
     for scene in {c.scene for c in cases}:

@@ -140,6 +140,7 @@ def science_targets(sel: dict) -> list[str]:
         out += ["results/figures/fig4_flat_profiles.png", "results/tables/fig4_ensemble.csv",
                 "results/tables/fig4_ensemble.md", "results/tables/fig4_creep.csv", "results/tables/fig4_creep.md"]
     out += [grain_picture_path(c) for c in grain_picture_cases(sel)]
+    out += [animation_path(c) for c in grain_picture_cases(sel)]
     if sel["runout"]:
         out += ["results/figures/fig5_flat_distance.png", "results/tables/fig5_runout.csv",
                 "results/tables/fig5_runout.md", "results/tables/fig5_ensemble.csv",
@@ -157,6 +158,11 @@ def grain_picture_cases(sel: dict) -> list:
 
 def grain_picture_path(case) -> str:
     return f"results/figures/grains_{case.scene}_{case.name}.png"
+
+
+def animation_path(case) -> str:
+    """The GIF of the layer of ``case`` (rule animation, workflow/rules/animation.smk)."""
+    return f"results/figures/animation_{case.scene}_{case.name}.gif"
 
 
 def provenance_of(cases) -> str:
