@@ -16,8 +16,10 @@ with the exact slope theory of ``exact.series_exit`` (full series, the figures' 
 
 Exit profile (``paired_source``):
 
-* ``DEM profile``: the profiles.h5 snapshot nearest the switch (``compare_flat.exit_profile``, depth
-  mapped onto h_flow), clipped at 0, v = 0 at the base (the no-slip flat-plane theory), scaled so
+* ``DEM profile``: the profile of the switch step itself (``profiles.h5``'s ``switch_*`` datasets, which
+  the flow deck writes at that step: ``dem_exit_profile``; a file without them falls back to the
+  periodic snapshot nearest the switch, and ``paired_source`` says how far from it), depth mapped onto
+  h_flow (``compare_flat.exit_profile``), clipped at 0, v = 0 at the base (the no-slip flat-plane theory), scaled so
   that its depth mean is the DEM's exit v_COM (``paired_scale`` = that factor);
 * ``theory shape``: without profiles (the runout scenes write none), the exit profile of the exact
   slope theory for the same case (the figures' slip law: the calibrated description of the DEM's
@@ -41,6 +43,7 @@ import math
 import numpy as np
 
 import theory
+from analysis.post import h5io
 from analysis.science import compare, compare_flat, compare_runout, exact
 from analysis.science.models import as_model, flowing_thickness, mass_thickness
 
@@ -70,6 +73,21 @@ def flat_from_profile(y, v_s, h, d, rh: theory.Rheology, g=9.81, n_nodes=N_NODES
     fs = theory.solve_flat(v0, h, d, r0, g, n_nodes=n_nodes)
     return {"eq18": eq18, "solver_L_flat": float(fs.L_com), "solver_t_stop": float(fs.t_stop),
             "eps_mean_flow": float(0.5 * np.trapezoid(v * v, y) / h), "v_mean": float(np.trapezoid(v, y) / h)}
+
+
+def dem_exit_profile(prof, attrs, t_switch, h_flow) -> dict:
+    """The DEM's exit profile on theory depths [0, h_flow] (``compare_flat.exit_profile``'s keys, and
+    ``switch_step``: True when it is the profile of the switch step itself).
+
+    ``prof``: the datasets of the case's ``profiles.h5``.  The profile of the switch step
+    (``h5io.switch_profile``) when the file has one; otherwise the periodic snapshot nearest
+    ``t_switch`` [s] (files written before the deck recorded the switch step)."""
+    sw = h5io.switch_profile(prof)
+    if sw is None:
+        return {**compare_flat.exit_profile(prof, attrs, t_switch, h_flow), "switch_step": False}
+    one = {"time": np.array([sw["time"]]), "y": sw["y"], "vx": sw["vx"][None, :],
+           "solid_fraction": sw["solid_fraction"][None, :]}
+    return {**compare_flat.exit_profile(one, attrs, t_switch, h_flow), "switch_step": True}
 
 
 def _scaled(y, v, target_mean, h):
@@ -119,11 +137,13 @@ def paired_from_exit(meas, attrs, paper, slope_model=None, prof=None, form=None)
             out["paired_source"] = f"no exact slope theory: {exc}"
     shapes = []  # (source, y [m], v_s [m/s]): the first is the pairing's, the second its alternative
     if prof is not None:
-        ep = compare_flat.exit_profile(prof, attrs, meas["t_switch"], hf)
+        ep = dem_exit_profile(prof, attrs, meas["t_switch"], hf)
         yy = np.concatenate([ep["y"], [hf]])
         vv = np.concatenate([ep["v"], [0.0]])
         o = np.argsort(yy)
-        shapes.append((f"DEM profile at t_s {ep['time'] - meas['t_switch']:+.3g} s", yy[o], vv[o]))
+        at = ("at the switch step" if ep["switch_step"] else
+              f"at t_s {ep['time'] - meas['t_switch']:+.3g} s (nearest snapshot)")
+        shapes.append((f"DEM profile {at}", yy[o], vv[o]))
     elif H is not None:
         for model, e in ((sm, ex), (pm, None)) if sm.name != pm.name else ((pm, ex),):
             try:
