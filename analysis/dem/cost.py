@@ -9,7 +9,8 @@ bench's copy when its inputs changed and copies it into the package (``REGENERAT
 are kept equal by tests/test_package_data.py; docs/performance.md section 2):
 
     atoms = per_d2 h_d W_d + per_d_width W_d                          (base row + flowing layer)
-    cpu   = (c0 + c1 dt) H S atoms steps f_pair_style + overhead_s      [s, one core]
+    cpu   = (c0 + c1 dt) H S N atoms steps f_pair_style + overhead_s    [s, one core]
+    N     = 1 + skin_cost_per_d (skin_d - skin_ref_d)                          (more pairs in a larger skin)
     S     = 1 + build_cost * builds_per_surface_step * u_s dt / (skin_d d)    (speed factor)
     H     = 1 + thickness_cost_per_d * max(h_d - thickness_ref_d, 0)          (thickness factor)
     steps = duration / dt,   dt = analysis.dem.contact.time_step(dt_factor, E, d, rho_p)
@@ -78,6 +79,10 @@ BUILD_COST = MODEL["speed"]["build_cost"]
 # Cost per atom-step of layers thicker than the scaling runs (more contacts under more weight).
 THICKNESS_COST_PER_D = MODEL["speed"].get("thickness_cost_per_d", 0.0)
 THICKNESS_REF_D = MODEL["speed"].get("thickness_ref_d", 48.0)
+# Cost per atom-step of a larger skin at rest (more pairs in the lists), per d of skin above SKIN_REF_D
+# (the timing study's windows at rest; lrobench/performance/cost_fit.py fit_speed).
+SKIN_COST_PER_D = MODEL["speed"].get("skin_cost_per_d", 0.0)
+SKIN_REF_D = MODEL["speed"].get("skin_ref_d", 0.3)
 SETTLE_S0 = MODEL["settle"]["s0"]                                   # [s of simulated time]
 SETTLE_S_PER_D2 = MODEL["settle"]["s_per_d2"]
 SETTLE_E_REF = MODEL["settle"]["E_ref"]                             # [Pa]
@@ -101,6 +106,11 @@ def extra_builds_per_step(u_surface: float, dt: float, skin_d: float, d: float =
 def thickness_factor(h_d: float) -> float:
     """Cost per atom-step of an h_d-thick layer relative to the scaling runs' (at most THICKNESS_REF_D)."""
     return 1.0 + THICKNESS_COST_PER_D * max(h_d - THICKNESS_REF_D, 0.0)
+
+
+def neighbour_factor(skin_d: float) -> float:
+    """Cost per atom-step with a skin of ``skin_d`` [d] relative to SKIN_REF_D, at rest (more pairs)."""
+    return 1.0 + SKIN_COST_PER_D * (skin_d - SKIN_REF_D)
 
 
 def speed_factor(u_surface: float, dt: float, skin_d: float = 0.3, d: float = 0.1) -> float:
@@ -130,7 +140,7 @@ def predict_cpu_seconds(h_d: float, width_d: float, duration_s: float, E: float,
     dt = time_step(dt_factor, E, d, rho_p)
     steps = math.ceil(duration_s / dt)
     per_atom_step = ((CPU_PER_ATOM_STEP + CPU_PER_ATOM_STEP_PER_DT * dt) * PAIR_STYLE_COST[pair_style]
-                     * speed_factor(u_surface, dt, skin_d, d) * thickness_factor(h_d))
+                     * speed_factor(u_surface, dt, skin_d, d) * thickness_factor(h_d) * neighbour_factor(skin_d))
     return per_atom_step * predicted_atoms(h_d, width_d) * steps + CPU_OVERHEAD_S
 
 
@@ -185,13 +195,38 @@ def cpu_seconds(case: Case, stage: str) -> float:
 
 def run_cpu_seconds(case: Case, seconds: float) -> float:
     """CPU seconds (one core) of a flow run of ``case`` that lasted ``seconds`` of simulated time
-    (the measured length of a finished run: the cost check), at the expected surface speed of its
-    first ``seconds`` on the slope.  A flat stage counts as slope here (its split is not known
-    from the length alone; flat stages are short)."""
+    (the measured length of a finished run: the cost check).  With a flat plane the run is split
+    at the slope exit (:func:`slope_flat_split`): the slope part at its expected surface speed, the
+    rest on the flat at half the surface speed of the exit (as :func:`cpu_seconds`)."""
     num, mat = case.numerics, case.material
-    return predict_cpu_seconds(case.h_d, case.width_d, seconds, num["E"], num["dt_factor"], d=mat["d"],
-                               rho_p=mat["rho_p"], pair_style=num.get("pair_style", "granular"),
-                               u_surface=expected_surface_speed(case, seconds), skin_d=num.get("skin_d", 0.3))
+    kwargs = dict(d=mat["d"], rho_p=mat["rho_p"], pair_style=num.get("pair_style", "granular"),
+                  skin_d=num.get("skin_d", 0.3))
+    t_slope, t_flat, u_flat = slope_flat_split(case, seconds)
+    slope = predict_cpu_seconds(case.h_d, case.width_d, t_slope, num["E"], num["dt_factor"],
+                                u_surface=expected_surface_speed(case, t_slope), **kwargs)
+    if t_flat <= 0:
+        return slope
+    flat = predict_cpu_seconds(case.h_d, case.width_d, t_flat, num["E"], num["dt_factor"], u_surface=u_flat, **kwargs)
+    return slope + flat - CPU_OVERHEAD_S  # one run, one start-up
+
+
+def slope_flat_split(case: Case, seconds: float) -> tuple[float, float, float]:
+    """(slope seconds, flat seconds, mean surface speed on the flat [m/s]) of a run of ``case`` that
+    lasted ``seconds``: the slope up to the one-mode theory's exit time (Eq. 12, at most ``seconds``),
+    the flat plane after it at half the surface speed of the exit.  Without a flat plane (or at or
+    below the angle of repose of the rheology): (seconds, 0, 0)."""
+    import theory
+
+    if not case.has_flat:
+        return seconds, 0.0, 0.0
+    d, g = case.material["d"], case.material["g"]
+    rh = theory.Rheology(**case.steady_rheology)
+    try:
+        t_slope = min(seconds, float(theory.slope_exit_time(case.H_com, case.h_d * d, d, case.theta, rh, g=g)))
+        v_exit = float(theory.com_velocity(t_slope, case.h_d * d, d, case.theta, rh, g=g))
+    except ValueError:
+        return seconds, 0.0, 0.0
+    return t_slope, seconds - t_slope, 0.5 * v_exit / BAGNOLD_COM_OVER_SURFACE
 
 
 def _speed_reached(case: Case) -> float:

@@ -113,3 +113,19 @@ def lower_bound(jobs, cores: int = 2) -> float:
     """No schedule of ``jobs`` on ``cores`` one-rank cores ends sooner: max(total CPU / cores, longest)."""
     jobs = list(jobs)
     return max(sum(j.cpu_s for j in jobs) / cores, max((j.cpu_s for j in jobs), default=0.0))
+
+
+def expected_cpu_seconds(case) -> float:
+    """CPU seconds [s, one core] a flow run of ``case`` typically takes: the cost model
+    (:func:`analysis.dem.cost.run_cpu_seconds`) for the stage's expected length
+    (:func:`analysis.dem.stage_bounds.expected_stage_s`), not its upper bound."""
+    from analysis.dem.cost import run_cpu_seconds
+    from analysis.dem.stage_bounds import expected_stage_s
+
+    return run_cpu_seconds(case, expected_stage_s(case))
+
+
+def case_priority(case) -> int:
+    """Snakemake ``priority`` of the flow jobs of ``case`` (workflow/rules/flow.smk): its expected
+    CPU seconds, so the longest runs start first and no long run is left alone at the end."""
+    return int(round(expected_cpu_seconds(case)))

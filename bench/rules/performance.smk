@@ -236,3 +236,45 @@ rule package_data:
         CONDA_ENV
     shell:
         "(cp {input} {output}.tmp && mv {output}.tmp {output}) 2> {log}"
+
+
+if STUDIES.get("timing", {}).get("paper_check"):
+
+    # The refitted cost model against every flow run of make paper, case by case (issue 20.6).
+    rule paper_cost_fit:
+        input:
+            check=STUDIES["timing"]["paper_check"]["csv"],
+            model="results/cost_model.json",
+        output:
+            csv="results/paper_cost_fit.csv",
+        params:
+            step="lrobench.performance.paper_refit:paper_cost_fit_csv",
+            kwargs={"configs": STUDIES["timing"]["paper_check"]["configs"]},
+        log:
+            "raw/logs/paper_cost_fit.log",
+        localrule: True
+        conda:
+            CONDA_ENV
+        script:
+            STEP
+
+    # The job order and ranks of make paper replayed on 2 cores (issue 20.5): the last set's run
+    # times, and the cost model's expected ones for config/paper.yaml as it is now.
+    rule schedule:
+        input:
+            check=STUDIES["timing"]["paper_check"]["csv"],
+            run="results/paper_run.json",
+            cost_model="../analysis/dem/data/cost_model.json",  # the copy the project reads
+            config="../config/paper.yaml",
+        output:
+            csv="results/schedule.csv",
+            md="results/schedule.md",
+        params:
+            step="lrobench.performance.schedule_check:schedule_study",
+        log:
+            "raw/logs/schedule.log",
+        localrule: True
+        conda:
+            CONDA_ENV
+        script:
+            STEP

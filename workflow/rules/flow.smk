@@ -4,6 +4,8 @@
 # alone), which a run stopped by a signal keeps with its checkpoints; the next
 # run_flow of the same deck resumes from them (analysis/dem/launch.py).
 
+from analysis.dem.schedule import case_priority
+
 
 rule render_flow:
     input:
@@ -22,7 +24,7 @@ rule render_flow:
         "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/render_flow.log",
-    priority: lambda wc: int(expected_cpu_seconds(case_of(wc)))  # same order as its run
+    priority: lambda wc: case_priority(case_of(wc))  # same order as its run
     localrule: True
     script:
         "../scripts/render_flow.py"
@@ -44,8 +46,11 @@ rule run_flow:
     benchmark:
         "benchmarks/{scene}/{case}/run_flow.tsv"
     threads: RANKS
-    # Longest runs first, so that no long run is left alone on one core at the end.
-    priority: lambda wc: int(expected_cpu_seconds(case_of(wc)))
+    # Longest runs first (the expected CPU of each run, analysis.dem.schedule.case_priority), so that
+    # no long run is left alone on one core at the end.  One rank per run: on 2 cores the set packs
+    # to its CPU / 2 with one-rank jobs, and 2 ranks for the 96 d Figure 3 runs would end it later
+    # (0.93 efficiency per rank; bench/results/schedule.md).
+    priority: lambda wc: case_priority(case_of(wc))
     resources:
         tasks=RANKS,
         mpi="mpirun",

@@ -102,14 +102,32 @@ def timing_section(files: dict) -> list[str]:
                         f"and a layer thicker than {speed['thickness_ref_d']:g} d costs "
                         f"{100 * speed['thickness_cost_per_d']:.2g} % more per atom-step per d "
                         f"(H = 1 + {speed['thickness_cost_per_d']:.3g} max(h_d - {speed['thickness_ref_d']:g}, 0)); "
-                        f"the cost model uses these. Measured / predicted loop time of those runs: {lo:.2f}-{hi:.2f} "
-                        f"(each scene predicted from the others: {clo:.2f}-{chi:.2f})."]
+                        f"the cost model uses these. A run with a flat plane is split at the theory's slope exit "
+                        f"(Eq. 12), the flat part at half the exit's surface speed; the two constants minimise the "
+                        f"largest |log(measured / predicted)|. Measured / predicted loop time of those runs: "
+                        f"{lo:.2f}-{hi:.2f}"
+                        + (f", {speed['paper_within_15pct']} of {speed['n_paper_runs']} within ±15 %"
+                           if "paper_within_15pct" in speed else "")
+                        + f" (each scene predicted from the others: {clo:.2f}-{chi:.2f}; case by case: "
+                        f"`bench/results/paper_cost_fit.csv`)."]
+            if "skin_cost_per_d" in speed:
+                out += ["", f"A larger skin holds more pairs: at rest, {100 * speed['skin_cost_per_d']:.3g} % more "
+                        f"CPU per atom-step per d of skin above {speed['skin_ref_d']:g} d (N = 1 + "
+                        f"{speed['skin_cost_per_d']:.3g} (skin_d - {speed['skin_ref_d']:g}), from the "
+                        f"{speed['n_skin_pairs']} timing windows at rest with a larger skin); with it the model "
+                        "predicts the CPU ratio of the skin check below from the case alone "
+                        "(tests/test_cost_skin_check.py: within 3 %)."]
             out.append("")
     check = md.with_name("skin_check.md")
     if check.exists():
         out += ["The kept skin against the old one (`bench/results/skin_check.md`, `skin_check.csv`, "
                 "`skin_check_runs.csv`: `bench/config/skin_check.yaml`, the validation study's paired "
                 "machinery, reference = the old skin):", "", *check.read_text().splitlines(), ""]
+    schedule = md.with_name("schedule.md")
+    if schedule.exists():
+        out += ["Job order and MPI ranks of `make paper` (`bench/results/schedule.md`, `schedule.csv`; "
+                "`lrobench/performance/schedule_check.py`, the scheduler replayed by `analysis.dem.schedule`):",
+                "", *schedule.read_text().splitlines(), ""]
     dt_check = md.with_name("dt_check.md")
     if dt_check.exists():
         out += ["dt_factor 50 against the default 40, both with the kept skin (`bench/results/dt_check.md`, "

@@ -143,7 +143,9 @@ def fit_speed(rows: list[dict]) -> dict:
     skins) and the extra builds per step dr = builds / steps - r_r.  builds_per_surface_step =
     sum(x dr) / sum(x^2) and build_cost = sum(dr (c / c_r - 1)) / sum(dr^2), least squares through
     the origin (no speed, no extra cost).  The co-moving-frame windows are not fitted: predicted
-    with the frame's fastest displacement, max(u_s - U, U), they check the model.
+    with the frame's fastest displacement, max(u_s - U, U), they check the model.  The windows at
+    rest with a larger skin than the smallest give skin_cost_per_d: c_r(skin) / c_r(smallest) - 1 =
+    skin_cost_per_d (skin - smallest), least squares through the origin (the neighbour factor N).
     """
     def f(r, k):
         return num(r[k]) if isinstance(r[k], str) else float(r[k])
@@ -178,6 +180,15 @@ def fit_speed(rows: list[dict]) -> dict:
            "measured_over_predicted": [float((check[:, 2] / predicted).min()), float((check[:, 2] / predicted).max())],
            "source": "results/timing.csv (lrobench/performance/timing.py)",
            "machine": str(moving[0]["machine"])}
+    # A larger skin at rest: more pairs per atom, a higher cost per atom-step, relative to the
+    # smallest skin of the same thickness; least squares through the origin in (skin - smallest).
+    ref_skin = min(k[1] for k in base)
+    grow = np.array([(k[1] - ref_skin, c / base[(k[0], ref_skin)][0] - 1.0) for k, (c, _) in base.items()
+                     if k[1] > ref_skin and (k[0], ref_skin) in base])
+    if len(grow):
+        out["skin_cost_per_d"] = float(np.sum(grow[:, 0] * grow[:, 1]) / np.sum(grow[:, 0] ** 2))
+        out["skin_ref_d"] = float(ref_skin)
+        out["n_skin_pairs"] = len(grow)
     if framed.any():
         out["frame_windows_measured_over_predicted"] = [float((check[framed, 2] / predicted[framed]).min()),
                                                         float((check[framed, 2] / predicted[framed]).max())]
