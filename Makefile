@@ -81,13 +81,20 @@ docs-figures:
 	cp $(RESULTS)/tables/*.csv $(RESULTS)/tables/*.md docs/default_run/tables/
 	cp $(RESULTS)/calibration/rheology.json docs/default_run/
 
-# The same for the paper-scale run (`make paper`): figures, tables and calibration into docs/paper/.
+# The same for the paper-scale run (`make paper`): every figure (fig3_onset included), table (fig3_early,
+# fig3_onset, fig4_creep, paper_claims included) and calibration into docs/paper/ (docs/paper/README.md lists
+# them); then the claims recomputed from the copied tables (paper_claims_tracked.*, read by the README's table),
+# with the calibration the theory used (theory_rheology.json when the run wrote one).
 paper-docs:
 	mkdir -p docs/paper/figures docs/paper/tables
 	rm -f docs/paper/figures/*.png docs/paper/tables/*
 	cp $(RESULTS)/figures/*.png docs/paper/figures/
 	cp $(RESULTS)/tables/*.csv $(RESULTS)/tables/*.md docs/paper/tables/
 	cp $(RESULTS)/calibration/rheology.json docs/paper/
+	if [ -f $(RESULTS)/calibration/theory_rheology.json ]; then cp $(RESULTS)/calibration/theory_rheology.json docs/paper/; fi
+	$(BIN)/python -m analysis.science.tracked docs/paper/tables \
+	  $$(if [ -f docs/paper/theory_rheology.json ]; then echo docs/paper/theory_rheology.json; else echo docs/paper/rheology.json; fi) \
+	  config/paper.yaml
 
 clean:
 	rm -rf results logs benchmarks .snakemake

@@ -58,7 +58,8 @@ def test_rheology_json_and_calibration_check(tree):
     assert [r["in_fit"] for r in rows] == ["yes"] * 4 + ["no"]
     assert all(abs(float(r["err_slip"])) < 0.05 for r in rows)
     md = (out / "calibration_check.md").read_text()
-    assert "Aim 1" in md and "Aim 2" in md and "2 sem" in md
+    assert "Aim 1" in md and "Aim 2" in md and "Student-t" in md
+    assert md.count("|---") <= 10 and "every column is in `calibration_check.csv`" in md  # the reader's columns
     ens = _csv(out / "calibration_ensemble.csv")
     assert {"n_seeds", "I_mean_mean", "I_mean_sem", "I_mean_resolved", "u_app_mean", "u_app_sem"} <= set(ens[0])
     assert (out / "mu_of_I.png").stat().st_size > 10_000

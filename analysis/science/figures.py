@@ -169,6 +169,10 @@ def figure_mu_of_I(cal, cases, check_rows=None):
 
 
 # ----------------------------------------------------------------------------- file-level entry points
+# the reader's columns of calibration_check.md (the CSV keeps every column; those absent are skipped)
+CHECK_MD = ("group", "in_fit", "n_seeds", "h_flow_d", "v_com_dem_mean", "v_com_dem_resolved", "err_paper", "err_slip",
+            "err_slip_proportional", "within_aim_slip")
+
 def make_calibration(com_paths, profile_paths, json_path, figure_path, table_path=None, in_fit=None,
                      ensemble_csv=None, check_csv=None, check_md=None, slip_velocity="apparent"):
     """Calibrate from steady cases; write rheology.json, the calibration figure, the per-case table
@@ -197,7 +201,7 @@ def make_calibration(com_paths, profile_paths, json_path, figure_path, table_pat
         write_table(cal.groups, csv_path=ensemble_csv)
     notes = cal_mod.CHECK_NOTES + cal_mod.check_summary_lines(summary) + cal_mod.slip_lines(cal)
     if check_csv is not None or check_md is not None:
-        write_table(rows, check_csv, check_md, notes=notes)
+        write_table(rows, check_csv, check_md, notes=notes, md_columns=CHECK_MD)
     print(json.dumps({k: getattr(cal, k) for k in ("mu0", "mu0_err", "beta", "beta_err", "nu", "nu_err")}))
     print(json.dumps({"slip_length_d": cal.models[SLIP].params["slip_length_d"],
                       "slip_length_d_err": cal.models[SLIP].errors["slip_length_d"],

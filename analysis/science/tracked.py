@@ -12,6 +12,9 @@ What the tracked tables of an older run lack is filled in, and said in the notes
   and the paired columns (``paired.paired_from_exit``) from each case's tabled exit v_COM, exit energy
   and flat distance, with the exact theory's exit shape (the tables hold no exit profile);
 * no deceleration profiles: no creeping-layer row.
+
+A table that already has them (a run with exit profiles and the theory's one-mode fit) is kept as
+the run wrote it, row by row.
 """
 from __future__ import annotations
 
@@ -33,6 +36,8 @@ def fig3_rows(tables: Path, models: dict, d=0.1, g=9.81, dt=0.2) -> list[dict]:
         seeds = [e for e in errs if e["group"] == r["group"] and e["scene"] == r["scene"]]
         r["h_flow"] = str(np.mean([float(e["h_flow"]) for e in seeds]))
         r["d"] = str(d)
+        if all(np.isfinite(claims.num(r, f"{q}_{label}")) for q in ("T_fit", "v_inf_fit")):
+            continue  # a table of a run that has the theory's one-mode fit: kept as the run wrote it
         fits = []
         for e in seeds:
             t = np.arange(0.0, float(e["t_end"]) + dt / 2, dt)
@@ -58,6 +63,8 @@ def fig5_rows(tables: Path, models: dict, material: dict) -> list[dict]:
     for r in rows:
         for k in ("d", "g"):
             r[k] = str(claims_runout._material(r, k, material))
+        if str(r.get("paired_source", "")).startswith("DEM profile") and np.isfinite(claims.num(r, "h_thr_ratio")):
+            continue  # paired by the run from the case's own exit profile: kept as the run wrote it
         attrs = {"d": float(r["d"]), "g": float(r["g"]), "theta": float(r["theta"]), "H_com": float(r["H_com"]),
                  "h": float(r["h_flow"]), "nu_settled": nu}  # mass h_flow nu: the paper model's h_flow is h_flow
         meas = {"v_exit": float(r["dem_v_exit"]), "eps": float(r["dem_eps"]), "L_flat": float(r["dem_L_flat"]),
