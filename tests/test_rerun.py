@@ -20,9 +20,10 @@ pytestmark = pytest.mark.workflow
 
 # Science rules fed by each scene's com.h5 (workflow/rules/common.smk, select_cases);
 # a new rheology.json reruns every figure that uses it.
-# paper_claims reads the Figure 3 and 5 tables, the deceleration profiles and the calibration
-SCIENCE = {"steady": {"calibrate", "fig3", "fig4", "fig5", "paper_claims"}, "acceleration": {"fig3", "paper_claims"},
-           "deceleration": {"fig4", "fig5", "paper_claims"}}
+# paper_claims reads the Figure 3 and 5 tables, the deceleration profiles and the calibration; the figures'
+# slip law is chosen on Figure 3's plateaus (slip_choice), so a new acceleration case reruns every figure
+FIGURES = {"slip_choice", "fig3", "fig4", "fig5", "paper_claims"}
+SCIENCE = {"steady": {"calibrate"} | FIGURES, "acceleration": FIGURES, "deceleration": {"fig4", "fig5", "paper_claims"}}
 LAMMPS = ("render_flow", "run_flow", "com_series")
 ANALYSIS = ("com_series",)
 
@@ -133,7 +134,7 @@ def test_a_d_sweep_adds_its_cases_and_only_the_packing_it_needs(tiny_run, tiny_c
     assert sorted(c.name for c in new) == sorted([f"h12_d{d:g}", f"h12_d{0.9 * d:g}"])
     small = next(c for c in new if c.material["d"] != d)
     assert small.packing.endswith(f"_d{0.9 * d:g}")
-    want = {f"{r}:acceleration/{c.name}" for c in new for r in LAMMPS} | {"fig3", "paper_claims", "all"}
+    want = {f"{r}:acceleration/{c.name}" for c in new for r in LAMMPS} | FIGURES | {"all"}
     want |= {f"initial_packing:{fidelity}/{small.packing}", f"settle:{fidelity}/{small.packing}"}
     assert got == want, f"planned but not affected {sorted(got - want)}; affected but not planned {sorted(want - got)}"
 
@@ -165,7 +166,7 @@ def test_fidelity_by_h_leaves_the_other_thicknesses_alone(tiny_run, tiny_config,
     scene["h_d"] = scene["h_d"] + [18]
     scene["fidelity_by_h"] = {"18": other}
     got = planned(tiny_run, config, tmp_path)
-    want = {f"{r}:acceleration/h18" for r in LAMMPS} | {"fig3", "paper_claims", "all"}
+    want = {f"{r}:acceleration/h18" for r in LAMMPS} | FIGURES | {"all"}
     want |= {f"initial_packing:{other}/h18_w16_s1", f"settle:{other}/h18_w16_s1"}
     assert got == want, f"planned but not affected {sorted(got - want)}; affected but not planned {sorted(want - got)}"
 

@@ -159,7 +159,8 @@ def scaling_claims(fig3_rows: list[dict], slip_label="slip", constant_slip=None)
                  f"a h^{{3/2}} + b h^{{1/2}} {f['chi2'] / f['dof']:.3g} (dof {f['dof']})") if f["dof"] > 0 else ""
         out.append(row("v∞ = a h^{3/2} + b h^{1/2} (Bagnold + a constant slip length)", "Eq. 8 + basal slip",
                        "v∞ = (2/5) B √g h^{3/2}/d (b = 0: no slip)", "steady plateaus of ≥ 3 thicknesses",
-                       f"{h.size} thicknesses at θ = {theta:g}° (held out of the slip calibration)", True,
+                       f"{h.size} thicknesses at θ = {theta:g}° (held out of the slip fit; the figures' law is "
+                       "chosen on these plateaus, slip_choice)", True,
                        "slip length ℓ/d = (2/5) b/(a d) implied by the fit of the seed-mean v∞ against h_flow",
                        ell_d, ell_d_half, f"{h.size} thicknesses (fit dof {f['dof']})", th, th_sd,
                        "the constant slip length calibrated on the steady flows", NAN, vv,

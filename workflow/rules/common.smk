@@ -127,7 +127,8 @@ def science_targets(sel: dict) -> list[str]:
         return []
     out = ["results/calibration/rheology.json", "results/calibration/theory_rheology.json", "results/figures/mu_of_I.png",
            "results/tables/calibration_cases.csv", "results/tables/calibration_ensemble.csv",
-           "results/tables/calibration_check.csv", "results/tables/calibration_check.md"]
+           "results/tables/calibration_check.csv", "results/tables/calibration_check.md",
+           "results/calibration/figure_rheology.json", "results/tables/slip_choice.csv", "results/tables/slip_choice.md"]
     if sel["acceleration"]:
         out += ["results/figures/fig3_com_velocity.png", "results/tables/fig3_errors.csv",
                 "results/tables/fig3_errors.md", "results/tables/fig3_ensemble.csv",

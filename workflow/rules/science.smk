@@ -51,11 +51,33 @@ rule calibrate:
         "../scripts/calibrate.py"
 
 
+# The figures and claims read FIGURE_RHEOLOGY: THEORY_RHEOLOGY with the slip law chosen by held-out prediction
+# (analysis.science.slip_choice: the laws as calibrated on the steady flows, tested on Figure 3's plateaus).
+FIGURE_RHEOLOGY = "results/calibration/figure_rheology.json"
+
+
+rule slip_choice:
+    input:
+        theory=THEORY_RHEOLOGY,
+        com=case_paths(SCIENCE["acceleration"], "com.h5"),
+    output:
+        rheology=FIGURE_RHEOLOGY,
+        csv="results/tables/slip_choice.csv",
+        md="results/tables/slip_choice.md",
+    conda:
+        "../envs/longrunout.yaml"
+    log:
+        "logs/science/slip_choice.log",
+    localrule: True
+    script:
+        "../scripts/slip_choice.py"
+
+
 rule fig3:
     input:
         com=case_paths(SCIENCE["acceleration"], "com.h5"),
         profiles=case_paths(with_profiles(SCIENCE["acceleration"]), "profiles.h5"),
-        rheology=THEORY_RHEOLOGY,
+        rheology=FIGURE_RHEOLOGY,
     params:
         provenance=provenance_of(SCIENCE["acceleration"] + SCIENCE["steady"]),
     output:
@@ -87,7 +109,7 @@ rule onset:
     input:
         com=case_paths(SCIENCE["onset"], "com.h5"),
         profiles=case_paths(with_profiles(SCIENCE["onset"]), "profiles.h5"),
-        rheology=THEORY_RHEOLOGY,
+        rheology=FIGURE_RHEOLOGY,
     params:
         provenance=provenance_of(SCIENCE["onset"]),
     output:
@@ -107,7 +129,7 @@ rule fig4:
     input:
         com=case_paths(SCIENCE_DEC, "com.h5"),
         profiles=case_paths(SCIENCE_DEC, "profiles.h5"),
-        rheology=THEORY_RHEOLOGY,
+        rheology=FIGURE_RHEOLOGY,
     params:
         provenance=provenance_of(SCIENCE_DEC + SCIENCE["steady"]),
     output:
@@ -130,7 +152,7 @@ rule fig5:
     input:
         com=case_paths(SCIENCE["runout"], "com.h5"),
         profiles=case_paths(with_profiles(SCIENCE["runout"]), "profiles.h5"),
-        rheology=THEORY_RHEOLOGY,
+        rheology=FIGURE_RHEOLOGY,
     params:
         provenance=provenance_of(SCIENCE["runout"] + SCIENCE["steady"]),
     output:
@@ -170,7 +192,7 @@ rule paper_claims:
         runout_com=case_paths(SCIENCE["runout"], "com.h5"),
         decel_com=case_paths(SCIENCE_DEC, "com.h5"),
         decel_profiles=case_paths(SCIENCE_DEC, "profiles.h5"),
-        rheology=THEORY_RHEOLOGY,
+        rheology=FIGURE_RHEOLOGY,
     output:
         csv="results/tables/paper_claims.csv",
         md="results/tables/paper_claims.md",
