@@ -84,16 +84,18 @@ docs-figures:
 # The same for the paper-scale run (`make paper`): every figure (fig3_onset included), table (fig3_early,
 # fig3_onset, fig4_creep, paper_claims included) and calibration into docs/paper/ (docs/paper/README.md lists
 # them); then the claims recomputed from the copied tables (paper_claims_tracked.*, read by the README's table),
-# with the calibration the theory used (theory_rheology.json when the run wrote one).
+# with the calibration and slip law the figures used (figure_rheology.json, else theory_rheology.json).
 paper-docs:
 	mkdir -p docs/paper/figures docs/paper/tables
-	rm -f docs/paper/figures/*.png docs/paper/tables/*
+	rm -f docs/paper/figures/*.png docs/paper/tables/* docs/paper/theory_rheology.json docs/paper/figure_rheology.json
 	cp $(RESULTS)/figures/*.png docs/paper/figures/
 	cp $(RESULTS)/tables/*.csv $(RESULTS)/tables/*.md docs/paper/tables/
 	cp $(RESULTS)/calibration/rheology.json docs/paper/
-	if [ -f $(RESULTS)/calibration/theory_rheology.json ]; then cp $(RESULTS)/calibration/theory_rheology.json docs/paper/; fi
+	for f in theory_rheology.json figure_rheology.json; do \
+	  if [ -f $(RESULTS)/calibration/$$f ]; then cp $(RESULTS)/calibration/$$f docs/paper/; fi; done
 	$(BIN)/python -m analysis.science.tracked docs/paper/tables \
-	  $$(if [ -f docs/paper/theory_rheology.json ]; then echo docs/paper/theory_rheology.json; else echo docs/paper/rheology.json; fi) \
+	  $$(for f in figure_rheology theory_rheology rheology; do \
+	       if [ -f docs/paper/$$f.json ]; then echo docs/paper/$$f.json; break; fi; done) \
 	  config/paper.yaml
 
 clean:
