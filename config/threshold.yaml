@@ -22,13 +22,13 @@ ranks: 1
 
 threshold:
   h_stop:
-    description: "h_stop: layers flowing at 26 deg for 30 sqrt(h/g), then turned to theta; stop = rms v_COM < 0.005 sqrt(g d) over 10 sqrt(h/g) within 200 sqrt(h/g)"
+    description: "h_stop: layers flowing at 26 deg for 30 sqrt(h/g), then turned to theta; stop = rms v_COM < 0.005 sqrt(g d) over 10 sqrt(h/g) within 150 sqrt(h/g)"
     protocol: stop
     fidelity: fast
     theta_prep: 26
     prep_tau: 30
     # thin layers decelerate slowly (a 2 d layer at 17.5 deg still moved after 100 sqrt(h/g)): a long bound
-    t_max_tau: 200
+    t_max_tau: 150
     window_tau: 10
     # thicknesses bracketing the threshold of one-seed trial runs at each angle; the window of
     # angles in which h_stop is between 2 and 13 d is narrow for these grains (16.5-17.5 deg)
@@ -39,7 +39,9 @@ threshold:
       - {theta: 17.25, h_d: [2, 3.5, 5]}
       - {theta: 17.5, h_d: [2, 3, 4]}
     seed: [1, 2, 3, 4, 5]
-    width_d: 48
+    # 32 d: at least 3 times the thickest layer (10 d); the flows that run to t_max dominate the cost,
+    # which is proportional to the width
+    width_d: 32
   h_start:
     description: "h_start: settled layers tilted from rest to theta; flows = v_COM > 0.1 sqrt(g d) between 10 and 50 sqrt(h/g)"
     protocol: start
