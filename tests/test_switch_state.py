@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import re
 import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -19,7 +20,6 @@ from scipy.interpolate import CubicHermiteSpline
 
 from analysis.post import h5io
 from snake_helpers import ROOT, SNAKEMAKE, TINY
-import subprocess
 
 pytestmark = [pytest.mark.workflow, pytest.mark.lammps]
 
@@ -28,9 +28,9 @@ TARGETS = [f"{CASE}/com.h5", f"{CASE}/profiles.h5", f"{CASE}/profiles_dump.h5",
            "results/figures/grains_deceleration_h12.png"]
 
 
-def _snakemake(copy, config, *args):
-    cmd = [str(SNAKEMAKE), "-s", str(copy / "Snakefile"), "--directory", str(copy), "--configfile", str(config),
-           *args]
+def _snakemake(copy, config, *args, workdir=None):
+    cmd = [str(SNAKEMAKE), "-s", str(copy / "Snakefile"), "--directory", str(workdir or copy), "--configfile",
+           str(config), *args]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return proc.stdout
@@ -140,6 +140,19 @@ def test_grain_picture_shows_the_switch_step(run):
     assert f"(step {int(attrs['switch_step'])})" in first and f"{float(attrs['switch_time']):.4f} s" in first
     assert "nearest" not in first and "nearest" in second
     plt.close(fig)
+
+
+def test_the_switch_outputs_leave_the_run_unchanged(run, tmp_path):
+    """The same case without profiles and dumps runs the same steps to the last digit: recording
+    the state at the switch reads it and changes nothing (a run 0 there would, at round-off)."""
+    copy, config, _, _ = run
+    bare = yaml.safe_load(config.read_text())
+    bare["scenes"]["deceleration"]["outputs"].update(profiles_every_s=None, dumps_every_s=None)
+    path = tmp_path / "bare.yaml"
+    path.write_text(yaml.safe_dump(bare))
+    _snakemake(copy, path, "-j1", f"{CASE}/lammps", workdir=tmp_path)
+    assert (tmp_path / CASE / "lammps" / "com.txt").read_text() == (copy / CASE / "lammps" / "com.txt").read_text()
+    assert not (tmp_path / CASE / "lammps" / "switch_profile.txt").exists()
 
 
 @pytest.mark.parametrize("partial, settle", [("steady.lmp", False), ("checkpoint.lmp", True)])

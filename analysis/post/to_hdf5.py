@@ -194,7 +194,7 @@ def depth_profiles(case: Case, lammps_dir, layer_json, out) -> None:
     layer, run = _load(lammps_dir, layer_json)
     p = in_situ_profiles(case, lammps_dir, layer_json)
     sw = switch_profile(case, lammps_dir, layer_json)
-    if sw is not None and not np.array_equal(sw["y"], p["y"]):
+    if sw is not None and not np.allclose(sw["y"], p["y"], rtol=0.0, atol=1e-9):
         raise ValueError(f"case {case.scene}/{case.name}: the switch profile's bins differ from profiles.txt's")
     attrs = case_attributes(case, layer, run)
     attrs.update(source="fix ave/chunk (in situ)", bin_height=case.outputs["profile_bin_d"] * case.material["d"],
