@@ -7,9 +7,10 @@ a slowly flowing layer); ``atoms`` is exact (the case's geometry, :func:`slope_p
 the fill lasts about ``fill_min_s + FILL_EXTRA_S`` and the slide about ``SLIDE_TAU sqrt(H/g)``
 of simulated time.  SLIDE_TAU and FILL_EXTRA_S are upper envelopes of the slides run so far
 (``docs/slide/cases.csv``: stop_time / sqrt(H/g), fill_time - fill_min_s), to be refitted
-when the sweep grows.  Run as a command it prints the predicted cost of every case of a config:
+when the sweep grows.  Run as a command it prints the predicted cost of every case of a config
+(and, with ``--json``, writes it):
 
-    .venv/bin/python -m analysis.dem.slide_cost config/slide_full.yaml
+    .venv/bin/python -m analysis.dem.slide_cost config/slide_full.yaml --json docs/slide/full_sweep_cost.json
 """
 from __future__ import annotations
 
@@ -49,12 +50,39 @@ def sweep_cost(*config_paths) -> list[dict]:
     return [predicted_cpu_seconds(c) for c in slide_cases_from_config(load_config(*config_paths))]
 
 
+def write_json(rows: list[dict], path, configs) -> None:
+    """The predicted sweep as JSON (atomic): the model's constants, every case, the totals."""
+    import json
+    import os
+    from pathlib import Path
+
+    payload = {"configs": [str(c) for c in configs], "slide_tau": SLIDE_TAU, "fill_extra_s": FILL_EXTRA_S,
+               "cases": len(rows), "cpu_s_total": sum(r["cpu_s"] for r in rows),
+               "cpu_min_total": sum(r["cpu_s"] for r in rows) / 60.0,
+               "cpu_s_max": max(r["cpu_s"] for r in rows), "grains_max": max(r["grains"] for r in rows), "rows": rows}
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(payload, indent=1, sort_keys=True) + "\n")
+    os.replace(tmp, path)
+
+
 def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
+    argv = list(sys.argv[1:] if argv is None else argv)
+    out = None
+    if "--json" in argv:
+        i = argv.index("--json")
+        if i + 1 >= len(argv):
+            print("--json needs a path", file=sys.stderr)
+            return 2
+        out = argv[i + 1]
+        del argv[i:i + 2]
     if not argv:
-        print("usage: python -m analysis.dem.slide_cost CONFIG.yaml [OVERLAY.yaml ...]", file=sys.stderr)
+        print("usage: python -m analysis.dem.slide_cost CONFIG.yaml [OVERLAY.yaml ...] [--json OUT.json]",
+              file=sys.stderr)
         return 2
     rows = sweep_cost(*argv)
+    if out is not None:
+        write_json(rows, out, argv)
     print(f"{'scene':<10} {'case':<16} {'grains':>7} {'atoms':>7} {'sim s':>7} {'CPU s':>8}")
     for r in rows:
         print(f"{r['scene']:<10} {r['case']:<16} {r['grains']:>7} {r['atoms']:>7} {r['simulated_s']:>7.1f} "

@@ -256,6 +256,7 @@ def summarize_slides(deposits, rheology_json, outputs) -> dict:
                                                for r in rows], [r["alpha_fit_deg"] for r in rows]),
             "alpha_vs_ln_ke_max": linear_fit([math.log(r["ke_max_gd"]) for r in rows],
                                              [r["alpha_fit_deg"] for r in rows]),
+            "slide_tau_max": max(float(r["stop_time"]) / math.sqrt(float(r["H"]) / float(r["g"])) for r in rows),
             "runs_com_past_foot": sum(1 for r in rows if math.isfinite(r["ke_foot_gd"])),
             "alpha": mean_sem([r["alpha_fit_deg"] for r in rows]),
             "RiLcom_over_H_mu0": mean_sem([r["RiLcom_over_H_mu0"] for r in rows]),
