@@ -1,7 +1,8 @@
 """What a configured case set will cost before it runs: the loop time of every flow run, predicted.
 
     python -m analysis.science.case_set config/paper.yaml [overlay.yaml ...] \\
-        [--measured bench/results/paper_cost_check.csv] [--csv docs/paper/case_set_cost.csv]
+        [--measured bench/results/paper_cost_check.csv] [--csv docs/paper/case_set_cost.csv] \
+        [--scenes-csv docs/paper/case_set_scenes.csv] [--json docs/paper/case_set_cost.json]
 
 Per case, the simulated time the run will last (``simulated_s``, ``source``):
 
@@ -100,6 +101,8 @@ def main(argv=None) -> int:
     ap.add_argument("configs", nargs="+")
     ap.add_argument("--measured", default=None, help="a cost-check CSV (scene, case, simulated_s, loop_s)")
     ap.add_argument("--csv", default=None, help="write the per-case rows here")
+    ap.add_argument("--scenes-csv", default=None, help="write one row per scene here")
+    ap.add_argument("--json", default=None, help="write the summary (totals, R) here")
     a = ap.parse_args(sys.argv[1:] if argv is None else argv)
     cases = cases_from_config(load_config(*a.configs))
     rows, s = predict(cases, read_measured(a.measured) if a.measured else None)
@@ -109,6 +112,16 @@ def main(argv=None) -> int:
     by = {}
     for r in rows:
         by.setdefault(r["scene"], []).append(r)
+    scenes = [{"scene": k, "cases": len(rs), "measured_before": sum(math.isfinite(r["measured_s"]) for r in rs),
+               "expected_s": sum(r["expected_s"] for r in rs)} for k, rs in by.items()]
+    if a.scenes_csv:
+        write_table(scenes, csv_path=a.scenes_csv, floatfmt="{:.0f}")
+    if a.json:
+        import json
+
+        Path(a.json).write_text(json.dumps({**s, "expected_h": s["expected_s"] / 3600.0,
+                                            "command": "python -m analysis.science.case_set " + " ".join(
+                                                sys.argv[1:] if argv is None else argv)}, indent=2) + "\n")
     for scene, rs in by.items():
         print(f"{scene:14s} {len(rs):3d} cases  expected {sum(r['expected_s'] for r in rs):8.0f} s loop")
     print(f"total: {s['n_cases']} cases ({s['n_measured']} measured before), expected loop time "
