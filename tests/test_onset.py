@@ -82,3 +82,33 @@ def test_onset_figure_draws_every_seed(tmp_path):
     assert len(ax.lines) == 4 and len(bx.lines) == 2 and len(cx.lines) == 2  # 2 seeds + model + arrest level
     fig.savefig(tmp_path / "onset.png")
     assert (tmp_path / "onset.png").stat().st_size > 10_000
+
+
+def test_make_onset_from_files(tmp_path):
+    """The rule's entry point on com.h5 and profiles.h5 files (matched by scene and case) and a rheology.json."""
+    import json
+
+    from analysis.post import h5io
+    from analysis.science.models import Model
+
+    cases = [_delayed(1, 2.0), _delayed(2, 4.0), _delayed(3, 0.0, arrest=True)]
+    com_paths, prof_paths = [], []
+    for k, (com, a) in enumerate(cases):
+        a = {**a, "scene": "onset"}
+        c, p = tmp_path / f"com{k}.h5", tmp_path / f"prof{k}.h5"
+        h5io.write_com(c, com["time"], com["x_com"], com["v_com"], com["ke"], com["stage"], a)
+        pr = _profiles(com, a, lambda t: 0.8 - 1e-3 * t)
+        h5io.write_profiles(p, pr["y"], pr["time"], pr["vx"], pr["solid_fraction"], np.ones_like(pr["vx"]), a)
+        com_paths.append(c)
+        prof_paths.append(p)
+    slip = Model("slip", {"mu0": TRUE_SLIP.mu0, "beta": TRUE_SLIP.beta, "nu": TRUE_SLIP.nu,
+                          "slip_length_d": TRUE_SLIP.slip_length_d}, np.diag([1e-6, 1e-5, 1e-6, 1e-4]))
+    paper = Model("paper", {"mu0": TRUE_SLIP.mu0, "beta": TRUE_SLIP.beta, "nu": TRUE_SLIP.nu}, np.diag([1e-6, 1e-5, 1e-6]))
+    rh = tmp_path / "figure_rheology.json"
+    rh.write_text(json.dumps({"default_model": "paper", "figure_slip_model": "slip", "mu0": TRUE_SLIP.mu0,
+                              "beta": TRUE_SLIP.beta, "nu": TRUE_SLIP.nu,
+                              "models": {"paper": paper.to_json(), "slip": slip.to_json()}}))
+    (row,) = onset.make_onset(com_paths, prof_paths, rh, tmp_path / "onset.png", tmp_path / "o.csv", tmp_path / "o.md")
+    assert row["scene"] == "onset" and row["n_arrested"] == 1 and row["n_profiles"] == 3
+    assert row["dnu_stall_mean"] < 0 and "Model: slip" in (tmp_path / "o.md").read_text()
+    assert (tmp_path / "onset.png").stat().st_size > 10_000
