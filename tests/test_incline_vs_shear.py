@@ -69,3 +69,5 @@ def test_tracked_tables_regenerate(tmp_path):
     with open(tmp_path / "t.csv") as fh:
         assert len(list(csv.DictReader(fh))) == len(ivs._read_csv(ivs.CASES))
     assert "I_mean / I_shear" in (tmp_path / "t.md").read_text()
+    by_case = json.loads((tmp_path / "t.json").read_text())
+    assert by_case[rows[0]["case"]]["dmu"] == pytest.approx(rows[0]["dmu"])

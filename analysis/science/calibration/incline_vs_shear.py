@@ -6,7 +6,7 @@ reads ``docs/paper/tables/calibration_cases.csv`` (the steady incline flows: tan
 inertial number I_mean and solid fraction nu_mean over the steady window, the smallest and largest
 local I of the bulk bins), ``docs/plane_shear/fits.json`` (the saturating mu(I) and the linear phi(I)
 with their covariances) and ``docs/plane_shear/summary.csv`` (the plane-shear seed means) and writes
-``docs/plane_shear/incline_against_shear.{csv,md}``, one row per steady flow:
+``docs/plane_shear/incline_against_shear.{csv,md,json}`` (the JSON: the rows by case), one row per steady flow:
 
 * ``I_shear``: the I at which plane shear has mu = tan(theta) (the saturating law inverted,
   I = I0 (mu - mu_s) / (mu_2 - mu)), ± 1 sigma from the fit's covariance;
@@ -23,7 +23,9 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -137,6 +139,13 @@ def write(rows: list[dict], out=OUT) -> None:
     out = Path(out)
     write_table(rows, csv_path=out.with_suffix(".csv"), md_path=out.with_suffix(".md"), notes=NOTES,
                 md_rows=_md_rows(rows))
+    # the same rows by case, for the docs' injected numbers (docs/_hooks.py: value: ...json#case.key)
+    by_case = {r["case"]: {k: v for k, v in r.items() if k != "case"} for r in rows}
+    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
+    with os.fdopen(fd, "w") as fh:
+        json.dump(by_case, fh, indent=1)
+        fh.write("\n")
+    os.replace(tmp, out.with_suffix(".json"))
 
 
 def main(argv=None) -> int:
