@@ -35,11 +35,11 @@ slide:
     seed: [1, 2, 3]
     thickness_ratio: 0.25
   volume_large:
-    description: "The largest volume of the sweep at 30 deg: H = 135 d (A 1.5 decades above H = 24 d), 1 seed"
+    description: "The largest volume of the sweep at 30 deg: H = 135 d (A 1.5 decades above H = 24 d), 3 seeds"
     fidelity: fast
     H_d: [135]
     theta: [30]
-    seed: [1]
+    seed: [1, 2, 3]
     thickness_ratio: 0.25
   angle:
     description: "Slope angle at the three smallest volumes: 20, 25 and 35 deg, 2 seeds"
