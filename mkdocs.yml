@@ -76,7 +76,9 @@ nav:
       - The paper-scale run: paper/README.md
       - Calibration methods: calibration.md
       - The spreading law: spreading.md
+      - Finite slides: slide.md
       - Plane shear: plane_shear.md
+      - Flow thresholds and the flow rule: threshold.md
       - Field data (source): field_data.md
   - Model and numerics:
       - The LAMMPS decks: decks.md

@@ -4,10 +4,12 @@
 
 ``per_atom_step`` and ``overhead_s`` are the measured cost model's (:mod:`analysis.dem.cost`,
 a slowly flowing layer); ``atoms`` is exact (the case's geometry, :func:`slope_packing`);
-the fill lasts about ``fill_min_s + FILL_EXTRA_S`` and the slide about ``SLIDE_TAU sqrt(H/g)``
-of simulated time.  SLIDE_TAU and FILL_EXTRA_S are upper envelopes of the slides run so far
-(``docs/slide/cases.csv``: stop_time / sqrt(H/g), fill_time - fill_min_s), to be refitted
-when the sweep grows.  Run as a command it prints the predicted cost of every case of a config
+the fill lasts about max(``fill_min_s + FILL_EXTRA_S``, ``FILL_TAU sqrt(h/g)``) and the slide
+about ``SLIDE_TAU sqrt(H/g)`` of simulated time.  SLIDE_TAU and FILL_TAU are upper envelopes of
+the slides run so far (``docs/slide/cases.csv``: stop_time / sqrt(H/g), fill_time / sqrt(h/g)),
+to be refitted when the sweep grows.  The measured CPU per atom-step of the slides grows with
+their size beyond the model's (a slowly flowing layer): ``docs/slide/fits.json`` holds the
+measured / predicted ratio per slope height.  Run as a command it prints the predicted cost of every case of a config
 (and, with ``--json``, writes it):
 
     .venv/bin/python -m analysis.dem.slide_cost config/slide_full.yaml --json docs/slide/full_sweep_cost.json
@@ -22,8 +24,9 @@ from analysis.dem.contact import time_step
 from analysis.dem.slide import fill_min_s, slope_packing
 from analysis.scenes import SlideCase, load_config, slide_cases_from_config
 
-SLIDE_TAU = 13.0  # slide duration / sqrt(H/g), upper envelope of the measured runs
-FILL_EXTRA_S = 1.0  # fill time beyond fill_min_s [s], upper envelope of the measured runs
+SLIDE_TAU = 18.0  # slide duration / sqrt(H/g), upper envelope of the measured runs (17.8)
+FILL_TAU = 9.5  # fill duration / sqrt(h/g), h the layer thickness, upper envelope of the measured runs (9.46)
+FILL_EXTRA_S = 1.0  # and at least fill_min_s + FILL_EXTRA_S [s]
 
 
 def predicted_seconds(case: SlideCase) -> tuple[int, float]:
@@ -31,7 +34,8 @@ def predicted_seconds(case: SlideCase) -> tuple[int, float]:
     slope = slope_packing(case)
     g = case.material["g"]
     slide_s = min(case.slide_max_s, max(case.rest_min_s, SLIDE_TAU * math.sqrt(case.H / g)))
-    return slope.n_atoms, fill_min_s(slope, g) + FILL_EXTRA_S + slide_s
+    fill_s = max(fill_min_s(slope, g) + FILL_EXTRA_S, FILL_TAU * math.sqrt(case.h_layer_d * case.material["d"] / g))
+    return slope.n_atoms, fill_s + slide_s
 
 
 def predicted_cpu_seconds(case: SlideCase) -> dict:
@@ -56,7 +60,8 @@ def write_json(rows: list[dict], path, configs) -> None:
     import os
     from pathlib import Path
 
-    payload = {"configs": [str(c) for c in configs], "slide_tau": SLIDE_TAU, "fill_extra_s": FILL_EXTRA_S,
+    payload = {"configs": [str(c) for c in configs], "slide_tau": SLIDE_TAU, "fill_tau": FILL_TAU,
+               "fill_extra_s": FILL_EXTRA_S,
                "cases": len(rows), "cpu_s_total": sum(r["cpu_s"] for r in rows),
                "cpu_min_total": sum(r["cpu_s"] for r in rows) / 60.0,
                "cpu_s_max": max(r["cpu_s"] for r in rows), "grains_max": max(r["grains"] for r in rows), "rows": rows}

@@ -151,6 +151,24 @@ def volume_trends(rows: list[dict]) -> list[dict]:
     return out
 
 
+def angle_trends(rows: list[dict]) -> list[dict]:
+    """Per slope height with two angles or more: the slope of alpha on ln(largest kinetic energy per
+    unit mass) across the angles (every run of that height).  At a fixed H a steeper slope gives
+    more energy per unit mass and a smaller area (A = thickness_ratio H^2 / sin theta): a foot
+    angle set by the volume would rise with the angle, one set by the energy would fall."""
+    out = []
+    for H_d in sorted({float(r["H_d"]) for r in rows}):
+        sub = [r for r in rows if float(r["H_d"]) == H_d]
+        if len({r["theta"] for r in sub}) < 2:
+            continue
+        fit = linear_fit([math.log(r["ke_max_gd"]) for r in sub], [r["alpha_fit_deg"] for r in sub])
+        out.append({"H_d": H_d, "n_runs": len(sub), "theta_min": min(float(r["theta"]) for r in sub),
+                    "theta_max": max(float(r["theta"]) for r in sub), "A_min_d2": min(r["A_i_d2"] for r in sub),
+                    "A_max_d2": max(r["A_i_d2"] for r in sub), "alpha_vs_ln_ke_max": fit["slope"],
+                    "alpha_vs_ln_ke_max_ci": fit["slope_ci"]})
+    return out
+
+
 def _pm_row(claim: str, paper: str, stat: dict, verdict: str) -> dict:
     return {"paper says": claim, "paper's value": paper, "measured": plus_minus(stat["mean"], stat["ci"]),
             "n": stat["n"], "verdict": verdict}
@@ -196,10 +214,38 @@ def paper_rows(rows: list[dict], trends: list[dict], mu0: float) -> list[dict]:
     e = {"mean": fit["slope"], "ci": fit["slope_ci"], "n": fit["n"]}
     out.append(_pm_row("the same against the largest kinetic energy per unit mass ε_max: dα/d ln ε_max [°], every run",
                        "≠ 0 (a trend)", e, resolved(fit["slope"], fit["slope_ci"])))
+    for t in angle_trends(rows):
+        e = {"mean": t["alpha_vs_ln_ke_max"], "ci": t["alpha_vs_ln_ke_max_ci"], "n": t["n_runs"]}
+        out.append(_pm_row(f"the same at a fixed H = {t['H_d']:g} d across θ = {t['theta_min']:g}–{t['theta_max']:g}° "
+                           f"(A falls from {t['A_max_d2']:.0f} to {t['A_min_d2']:.0f} d² as ε rises)",
+                           "< 0 if set by the energy, > 0 if by the volume", e,
+                           resolved(t["alpha_vs_ln_ke_max"], t["alpha_vs_ln_ke_max_ci"])))
     return out
 
 
-def summarize_slides(deposits, rheology_json, outputs) -> dict:
+def cost_by_height(rows: list[dict], full_sweep_json=None) -> dict:
+    """Measured / predicted CPU per slope height H_d (mean +- t interval over its runs) and, given the
+    predicted full sweep (``analysis.dem.slide_cost --json``), its prediction scaled by the measured
+    ratio of each height (heights not run: the ratio of the nearest height run)."""
+    by: dict[float, list[float]] = {}
+    for r in rows:
+        by.setdefault(float(r["H_d"]), []).append(float(r["cpu_s"]) / float(r["cpu_predicted_s"]))
+    ratios = {f"{H:g}": mean_sem(v) for H, v in sorted(by.items())}
+    out = {"cpu_over_predicted_by_H": ratios}
+    if full_sweep_json is not None:
+        sweep = json.loads(Path(full_sweep_json).read_text())
+        heights = sorted(by)
+        scaled = 0.0
+        for case in sweep["rows"]:
+            H = float(case["case"].split("_")[0][1:])
+            near = min(heights, key=lambda h: abs(math.log(h / H)))
+            scaled += case["cpu_s"] * ratios[f"{near:g}"]["mean"]
+        out["full_sweep_cpu_min_predicted"] = sweep["cpu_min_total"]
+        out["full_sweep_cpu_min_scaled"] = scaled / 60.0
+    return out
+
+
+def summarize_slides(deposits, rheology_json, outputs, full_sweep_json=None) -> dict:
     """deposit.h5 files (every slide scene) and the calibrated rheology -> the ensemble table (CSV +
     Markdown), the case table, the paper rows (CSV + Markdown), the headline numbers (JSON) and the
     figures (``outputs``: summary, md, cases, paper_rows, paper_rows_csv, fits, figure, pictures,
@@ -245,6 +291,7 @@ def summarize_slides(deposits, rheology_json, outputs) -> dict:
                        "value inside the interval; 'not resolved' = the interval holds 0.", ""])
     fits = {"mu0": mu0, "cases": len(rows), "groups": len(ens), "trends": trends,
             "trends_by_theta": {f"{t['theta']:g}": t for t in trends},
+            "angle_trends_by_H": {f"{t['H_d']:g}": t for t in angle_trends(rows)},
             "grains_max": max(int(r["n_grains"]) for r in rows), "atoms_max": max(int(r["atoms"]) for r in rows),
             "loop_s_total": sum(float(r["loop_s"]) for r in rows), "cpu_s_total": sum(float(r["cpu_s"]) for r in rows),
             "cpu_s_max": max(float(r["cpu_s"]) for r in rows),
@@ -263,6 +310,7 @@ def summarize_slides(deposits, rheology_json, outputs) -> dict:
             "RiLcom_over_H_mu0_paper": mean_sem([r["RiLcom_over_H_mu0_paper"] for r in rows]),
             "R_f_over_eq22": mean_sem([r["R_f_over_eq22"] for r in rows]),
             "L_over_eq24": mean_sem([r["L_over_eq24"] for r in rows])}
+    fits.update(cost_by_height(rows, full_sweep_json))
     with atomic_path(outputs.fits) as tmp:
         Path(tmp).write_text(json.dumps(fits, indent=1, sort_keys=True, default=float) + "\n")
     slide_figures.figure(rows, ens, outputs.figure)

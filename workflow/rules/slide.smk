@@ -77,7 +77,8 @@ rule slide_run:
 rule slide_deposit:
     input:
         raw="results/slide/{sscene}/{scase}/lammps",
-        code=Path(workflow.basedir) / "analysis" / "post" / "slide.py",
+        code=[Path(workflow.basedir) / "analysis" / "post" / "slide.py",
+              Path(workflow.basedir) / "analysis" / "dem" / "slide_cost.py"],
     output:
         "results/slide/{sscene}/{scase}/deposit.h5",
     params:
@@ -98,6 +99,7 @@ rule slide_summary:
     input:
         deposits=SLIDE_DEPOSITS,
         rheology=Path(workflow.basedir) / "docs" / "default_run" / "rheology.json",
+        full_sweep=Path(workflow.basedir) / "docs" / "slide" / "full_sweep_cost.json",
         code=[Path(workflow.basedir) / "analysis" / "science" / name for name in ("slide.py", "slide_figures.py")],
     output:
         summary="results/slide_summary/summary.csv",

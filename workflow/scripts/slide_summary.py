@@ -6,4 +6,4 @@ from analysis.science.slide import summarize_slides  # noqa: E402
 
 sm = snakemake  # noqa: F821
 with logged(sm):
-    print(summarize_slides(sm.input.deposits, sm.input.rheology, sm.output))
+    print(summarize_slides(sm.input.deposits, sm.input.rheology, sm.output, full_sweep_json=sm.input.full_sweep))
