@@ -94,7 +94,9 @@ def deposit_pictures(rows: list[dict], path, theta: float | None = None) -> None
     first: dict = {}
     for r in sorted((r for r in rows if float(r["theta"]) == theta), key=lambda r: (r["H_d"], r["seed"])):
         first.setdefault(r["H_d"], r)
-    fig, axes = plt.subplots(len(first), 1, figsize=(11, 1.2 + 1.5 * len(first)), squeeze=False)
+    x_max = max(max(float(np.max(r["arr_grain_x"])), float(r["x_foot"])) / float(r["H"]) for r in first.values()) + 0.2
+    fig, axes = plt.subplots(len(first), 1, figsize=(11, 0.8 + (11 / (x_max + 0.05)) * 1.07 * len(first) * 0.85),
+                             squeeze=False, sharex=True, layout="constrained")
     ec = None
     for ax, (H_d, r) in zip(axes[:, 0], sorted(first.items())):
         H = float(r["H"])
@@ -105,14 +107,14 @@ def deposit_pictures(rows: list[dict], path, theta: float | None = None) -> None
         ax.add_collection(ec)
         xf = float(r["x_foot"]) / H
         ax.plot([0, xf, x.max() + 0.3], [1, 0, 0], "k-", lw=0.8)
-        ax.set_xlim(-0.05, max(x.max(), xf) + 0.3)
+        ax.set_xlim(-0.05, x_max)
         ax.set_ylim(-0.02, 1.05)
         ax.set_aspect("equal")
         ax.set_ylabel("y / H")
         ax.set_title(f"H = {H_d:g} d, A = {r['A_i_d2']:.0f} d²: L_COM = {r['L_com_d']:.0f} d, R_f = {r['R_f_d']:.0f} d, "
-                     f"α = {r['alpha_fit_deg']:.1f}°, strata ρ = {r['strata_rho']:.2f}", fontsize=9, loc="left")
+                     f"α = {r['alpha_fit_deg']:.1f}°, strata ρ = {r['strata_rho']:.2f}", fontsize=8, loc="left")
     axes[-1, 0].set_xlabel(f"x / H from the top of the scarp (θ = {theta:g}°)")
-    fig.colorbar(ec, ax=axes[:, 0].tolist(), label="height in the layer / h", shrink=0.8)
+    fig.colorbar(ec, ax=axes[:, 0].tolist(), label="height in the layer / h", shrink=0.6)
     _save(fig, path)
 
 
