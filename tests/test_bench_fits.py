@@ -73,6 +73,12 @@ def test_the_speed_factor_fits_every_timing_window():
     if "n_paper_runs" in speed:  # the set's own runs: fitted, and each scene predicted from the others
         assert 0.75 < speed["paper_measured_over_predicted"][0] and speed["paper_measured_over_predicted"][1] < 1.35
         assert 0.75 < speed["paper_leave_one_scene_out"][0] and speed["paper_leave_one_scene_out"][1] < 1.5
+        # the minimax refit (issue 20.6): all but a few runs within the aim of +-15 %; the rest lie just
+        # below the band or are seeds far from their siblings of the same case (h72_s2 costs 1.2-1.3x
+        # per atom-step what s1 and s3 cost at the same size and speed: no case-level model fits both)
+        if "paper_within_15pct" in speed:
+            assert 0.84 < speed["paper_measured_over_predicted"][0] and speed["paper_measured_over_predicted"][1] < 1.19
+            assert speed["paper_within_15pct"] >= 0.89 * speed["n_paper_runs"]
 
 
 def test_cost_model_fit_is_good_on_every_run():
