@@ -51,3 +51,20 @@ shear:
     seed: [1, 2, 3]
     pressure: 2.0e4
     grains: 1600
+  # Pressure checks (docs/plane_shear.md, "Plane shear against the incline"): the incline's bulk
+  # spans P ~ 5-90 kPa (24-48 d layers); mu(I) at the incline's I of the Figure 3 angles, at a
+  # quarter and four times the reference's P (stiffness number (E/P)^(2/3) from 1.9e4 to 3.0e3)
+  pressure_low:
+    description: "pressure check: P = 5 kPa against the 20 kPa of plane_shear"
+    fidelity: fast
+    I: [0.0375, 0.063]
+    seed: [1, 2, 3, 4, 5, 6]
+    pressure: 5.0e3
+    grains: 400
+  pressure_high:
+    description: "pressure check: P = 80 kPa against the 20 kPa of plane_shear"
+    fidelity: fast
+    I: [0.0375, 0.063]
+    seed: [1, 2, 3, 4, 5, 6]
+    pressure: 8.0e4
+    grains: 400
