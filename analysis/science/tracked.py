@@ -2,7 +2,9 @@
 
     python -m analysis.science.tracked docs/paper/tables docs/paper/rheology.json [config/paper.yaml]
 
-writes ``paper_claims_tracked.csv``/``.md`` and ``fig5_paired_tracked.csv``/``.md`` beside the tables.
+writes ``paper_claims_tracked.csv``/``.md``, ``fig5_paired_tracked.csv``/``.md`` and ``slip_choice_tracked.csv``/``.md``
+(the held-out choice of the slip law, ``slip_choice``, on Figure 3's plateaus: the seed-mean v_COM at the end
+of the runs, ``v_dem_end``) beside the tables.
 What the tracked tables of an older run lack is filled in, and said in the notes:
 
 * Figure 3: h_flow per thickness (mean over the seeds of ``fig3_errors.csv``) and the theory's curve
@@ -14,7 +16,8 @@ What the tracked tables of an older run lack is filled in, and said in the notes
 * no deceleration profiles: no creeping-layer row.
 
 A table that already has them (a run with exit profiles and the theory's one-mode fit) is kept as
-the run wrote it, row by row.
+the run wrote it, row by row.  The slip law of the claims is the held-out choice (``slip_choice``) made
+here from the Figure 3 tables, or the one a run's figure_rheology.json already holds.
 """
 from __future__ import annotations
 
@@ -82,6 +85,25 @@ def fig5_rows(tables: Path, models: dict, material: dict) -> list[dict]:
     return rows
 
 
+def slip_choice_rows(tables: Path, rheology: Path, nu: float, d=0.1, g=9.81) -> dict:
+    """The held-out choice of the slip law (``slip_choice.choose``) from fig3_ensemble/fig3_errors and rheology.json."""
+    import json
+
+    from analysis.science import slip_choice
+    from analysis.science.models import figure_slip_model, load_models
+
+    errs = claims._read_csv(tables / "fig3_errors.csv")
+    fig3 = []
+    for r in claims._read_csv(tables / "fig3_ensemble.csv"):
+        hf = [float(e["h_flow"]) for e in errs if e["group"] == r["group"] and e["scene"] == r["scene"]]
+        fig3.append({"group": r["group"], "h_d": float(r["h_d"]), "theta": float(r["theta"]), "d": d, "g": g,
+                     "mass_h": float(np.mean(hf)) * nu, "v": claims.num(r, "v_dem_end_mean"),
+                     "v_sem": claims.num(r, "v_dem_end_sem"), "n": int(claims.num(r, "n_seeds", 0))})
+    data = json.loads(Path(rheology).read_text())
+    return slip_choice.choose(load_models(rheology), fig3, slip_choice.steady_flows(data),
+                              figure_slip_model(rheology))
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     tables, rheology = Path(argv[0]), Path(argv[1])
@@ -91,7 +113,26 @@ def main(argv=None) -> int:
 
         material.update({k: float(v) for k, v in (yaml.safe_load(Path(argv[2]).read_text()).get("material") or {}).items()
                          if k in ("d", "g")})
-    models = claims.load_claim_models(rheology)
+    import json
+    import tempfile
+
+    from analysis.science import slip_choice
+
+    nu = claims.load_claim_models(rheology)["paper"].params["nu"]
+    ch = slip_choice_rows(tables, rheology, nu, material["d"], material["g"])
+    # the claims and Figure 5 with the held-out law, as the workflow's figure_rheology.json has it
+    # (a run's figure_rheology.json already holds its own held-out choice, from its com.h5: kept)
+    data = json.loads(Path(rheology).read_text())
+    if "slip_choice_heldout" not in data:
+        data.update(figure_slip_model_calibration=data.get("figure_slip_model"), figure_slip_model=ch["chosen"])
+    with tempfile.TemporaryDirectory() as tmp:
+        figure_rh = Path(tmp) / "figure_rheology.json"
+        figure_rh.write_text(json.dumps(data))
+        models = claims.load_claim_models(figure_rh)
+    write_table(ch["rows"], tables / "slip_choice_tracked.csv", tables / "slip_choice_tracked.md",
+                notes=[f"Computed by `python -m analysis.science.tracked` from the tracked fig3_ensemble.csv (plateau = "
+                       f"the seed-mean v_COM at the end of each run) and {Path(rheology).name}."] + slip_choice.NOTES
+                + [f"Chosen: {ch['chosen']} ({ch['reason']})."], md_columns=slip_choice.MD_KEYS)
     f3 = fig3_rows(tables, models, material["d"], material["g"])
     f5 = fig5_rows(tables, models, material)
     from analysis.science.figure5 import FIG5_NOTES, ensemble_md_rows, fig5_ensemble
