@@ -91,6 +91,8 @@ def test_weight_stresses_reduce_to_one(case, tmp_path):
     assert summary["mu_virial_bulk"] == pytest.approx(math.tan(math.radians(case.theta)), rel=1e-6)
     # the calibration's own measurement of the same profiles: I > 0 in the bulk
     assert summary["I_mean"] > 0 and summary["I_bulk_min"] > 0
+    assert summary["I_min_I"] == pytest.approx(summary["I_bulk_min"])
+    assert summary["top_depth_d"] <= summary["I_min_depth_d"] <= summary["bottom_depth_d"] < H / 0.1
 
 
 def test_a_flipped_shear_stress_is_seen(case, tmp_path):

@@ -155,6 +155,12 @@ def bin_rows(case, run_dir) -> tuple[list[dict], dict]:
                "mu_virial_bulk": float(np.sum(tau[b])) / wsum,
                "mu_virial_over_tan_bulk": float(np.sum(tau[b])) / wsum / tan_t,
                "sxx_over_syy_bulk": float(np.sum(sxx[b])) / wsum, "kinetic_share_yy_bulk": float(np.sum(kyy[b])) / wsum}
+    # the least-sheared bulk depth and the two ends of the bulk (the shape of I(y) at uniform mu)
+    idx = np.nonzero(b)[0]
+    i_min = int(idx[np.nanargmin(c.I[idx])])
+    for tag, i in (("I_min", i_min), ("top", int(idx[0])), ("bottom", int(idx[-1]))):
+        summary.update({f"{tag}_depth_d": rows[i]["depth_d"], f"{tag}_I": rows[i]["I"], f"{tag}_nu": rows[i]["nu"],
+                        f"{tag}_kinetic_share_yy": rows[i]["kinetic_share_yy"]})
     return rows, summary
 
 
