@@ -50,7 +50,7 @@ def test_rising_series_never_stops_and_a_shorter_window_stops_no_later():
 
 
 def test_paired_differences_by_seed():
-    rows = [{"seed": s, "steady_min_T": m, "v_inf": v, "T_fit": 1.0, "v_window": 1.0, "stop_s": stop, "reached": True}
+    rows = [{"seed": s, "steady_min_T": m, "v_inf": v, "T_fit": 1.0, "stop_s": stop, "reached": True}
             for s, m, v, stop in ((1, 3, 2.0, 100), (2, 3, 4.0, 120), (1, 2, 2.02, 80), (2, 2, 4.0, 90))]
     by_T = {p["steady_min_T"]: p for p in paired(rows, 3)}
     assert by_T[3]["v_inf"] == (0.0, 0.0)

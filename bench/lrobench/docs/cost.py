@@ -128,6 +128,11 @@ def timing_section(files: dict) -> list[str]:
         out += ["Job order and MPI ranks of `make paper` (`bench/results/schedule.md`, `schedule.csv`; "
                 "`lrobench/performance/schedule_check.py`, the scheduler replayed by `analysis.dem.schedule`):",
                 "", *schedule.read_text().splitlines(), ""]
+    window = md.with_name("steady_window.md")
+    if window.exists():
+        out += ["How long a steady window the answer needs (`bench/results/steady_window.md`, `steady_window.csv`; "
+                "`bench/config/steady_window.yaml`, `lrobench/performance/steady_window.py`):", "",
+                *window.read_text().splitlines(), ""]
     dt_check = md.with_name("dt_check.md")
     if dt_check.exists():
         out += ["dt_factor 50 against the default 40, both with the kept skin (`bench/results/dt_check.md`, "

@@ -7,12 +7,13 @@ fixed time well past their stop (``bench/config/steady_window.yaml``: the projec
 ``slope_stop: duration``), replays the detector on each COM series for several ``steady_min_T``
 (:func:`detector_stop`: the deck's block structure from :func:`analysis.dem.decks.steady_values`,
 block means of the series' samples, the deck's test in numpy) and fits Figure 3's one-mode curve
-(:func:`analysis.science.compare.fit_one_mode`) to the series up to each stop.  Paired by seed
-against the current window: the relative difference of v_inf, T and of the mean v_COM over the
-last window, and the simulated time (= CPU) a shorter window saves.
+(:func:`analysis.science.compare.fit_one_mode`) to the series up to each stop (to the whole series
+where the stop is not reached).  Paired by seed against the fit to the whole series (longer than
+every stop replayed): the relative difference of v_inf and T, and the simulated time (= CPU) each
+window needs.
 
     python -m lrobench.performance.steady_window RESULTS CONFIG --scene acceleration \
-        --min-T 1.5 2 3 --reference 3 --csv steady_window.csv --md steady_window.md
+        --min-T 1.5 2 3 --csv steady_window.csv --md steady_window.md
 """
 from __future__ import annotations
 
@@ -84,6 +85,10 @@ def window_rows(results, config, scene: str, min_T: list[float], steady_tol: flo
                          "stop_s": stop, "v_inf": fit["v_inf_fit"], "T_fit": fit["T_fit"],
                          "v_window": float(v[last].mean()), "reached": math.isfinite(stop),
                          "series_end_s": float(t[-1]), "date": now_utc(), "machine": machine()})
+        # the whole series (steady_min_T = inf): the reference, longer than any stop replayed
+        fit = fit_one_mode(t, v)
+        rows.append({**rows[-1], "steady_min_T": math.inf, "window_s": math.nan, "stop_s": float(t[-1]),
+                     "v_inf": fit["v_inf_fit"], "T_fit": fit["T_fit"], "v_window": math.nan, "reached": True})
     return rows
 
 
@@ -94,23 +99,25 @@ def paired(rows: list[dict], reference: float) -> list[dict]:
     for m in sorted({r["steady_min_T"] for r in rows}):
         sel = [r for r in rows if r["steady_min_T"] == m and r["seed"] in ref]
         entry = {"steady_min_T": m, "n": len(sel), "all_reached": all(r["reached"] for r in sel)}
-        for key in ("v_inf", "T_fit", "v_window", "stop_s"):
+        for key in ("v_inf", "T_fit", "stop_s"):
             entry[key] = mean_se([r[key] / ref[r["seed"]][key] - 1.0 for r in sel])
         out.append(entry)
     return out
 
 
-def markdown(rows: list[dict], reference: float) -> str:
+def markdown(rows: list[dict], reference: float = math.inf) -> str:
     from scipy import stats
 
     one = rows[0]
     lines = [f"Steady window study (`lrobench/performance/steady_window.py`): {one['scene']} h = {one['h_d']:g} d, "
              f"θ = {one['theta']:g}°, seeds {' '.join(str(s) for s in sorted({r['seed'] for r in rows}))}, followed "
              f"{one['series_end_s']:.0f} s; the deck's steady test replayed on each COM series with steady_min_T "
-             f"below, Figure 3's one-mode fit up to each stop; paired by seed against steady_min_T = {reference:g} "
-             "(mean ± standard error; 95 % Student-t half-width in brackets).", "",
-             "| steady_min_T | window [s] | stops [s] | Δ stop (CPU) | Δ v_inf | Δ T_fit | Δ v_COM over the last window |",
-             "|---|---|---|---|---|---|---|"]
+             f"below, Figure 3's one-mode fit up to each stop; paired by seed against "
+             + ("the fit to the whole series" if math.isinf(reference) else f"steady_min_T = {reference:g}")
+             + " (mean ± standard error; 95 % Student-t half-width in brackets; a stop not reached within the "
+             "series: `-`, fitted to the whole series).", "",
+             "| steady_min_T | window [s] | stops [s] | Δ simulated time (CPU) | Δ v_inf | Δ T_fit |",
+             "|---|---|---|---|---|---|"]
     for p in paired(rows, reference):
         sel = [r for r in rows if r["steady_min_T"] == p["steady_min_T"]]
         tq = stats.t.ppf(0.975, p["n"] - 1) if p["n"] > 1 else math.nan
@@ -119,9 +126,10 @@ def markdown(rows: list[dict], reference: float) -> str:
             mean, se = p[key]
             return f"{100 * mean:+.2f} ± {100 * se:.2f} % [{100 * tq * se:.2f}]"
 
-        stops = " ".join(f"{r['stop_s']:.0f}" for r in sel)
-        lines.append(f"| {p['steady_min_T']:g} | {sel[0]['window_s']:.1f} | {stops} | {cell('stop_s')} | "
-                     f"{cell('v_inf')} | {cell('T_fit')} | {cell('v_window')} |")
+        stops = " ".join(f"{r['stop_s']:.0f}" if r["reached"] else "-" for r in sel)
+        label = "whole series" if math.isinf(p["steady_min_T"]) else f"{p['steady_min_T']:g}"
+        window = "" if math.isinf(p["steady_min_T"]) else f"{sel[0]['window_s']:.1f}"
+        lines.append(f"| {label} | {window} | {stops} | {cell('stop_s')} | {cell('v_inf')} | {cell('T_fit')} |")
     return "\n".join(lines) + "\n"
 
 
@@ -133,7 +141,8 @@ def main(argv=None) -> int:
     ap.add_argument("config")
     ap.add_argument("--scene", default="acceleration")
     ap.add_argument("--min-T", type=float, nargs="+", default=[1.5, 2.0, 3.0])
-    ap.add_argument("--reference", type=float, default=3.0)
+    ap.add_argument("--reference", type=float, default=math.inf, help="steady_min_T of the reference "
+                    "(default: the whole series)")
     ap.add_argument("--csv", required=True)
     ap.add_argument("--md", required=True)
     args = ap.parse_args(argv)
