@@ -42,6 +42,7 @@ def test_an_incline_on_the_shear_law_gives_no_difference():
     assert row["I_ratio"] == pytest.approx(1.0, abs=1e-9)
     assert row["dmu"] == pytest.approx(0.0, abs=1e-9)
     assert row["dphi"] == pytest.approx(0.0, abs=1e-12)
+    assert row["dphi_at_I_shear"] == pytest.approx(0.0, abs=1e-12)
     assert row["point_I"] == pytest.approx(0.01)
 
 
@@ -57,6 +58,9 @@ def test_a_faster_incline_shows_the_friction_gap_and_its_error():
     assert 0 < row["dmu_err"] < 0.01  # from the covariance only (I_err = 0)
     # the largest plane-shear point not above the incline's I, and its excess over tan(theta)
     assert row["point_I"] == pytest.approx(0.0375)
+    # at plane shear's I the grains would be denser by a (I_mean - I_shear)
+    I_s = SAT["I0"] * (mu - SAT["mu_s"]) / (SAT["mu_2"] - mu)
+    assert row["dphi_at_I_shear"] == pytest.approx(PHI["a"] * (I - I_s), rel=1e-9)
     assert row["point_excess"] == pytest.approx(0.318 - mu)
 
 

@@ -160,7 +160,7 @@ def bin_rows(case, run_dir) -> tuple[list[dict], dict]:
     i_min = int(idx[np.nanargmin(c.I[idx])])
     for tag, i in (("I_min", i_min), ("top", int(idx[0])), ("bottom", int(idx[-1]))):
         summary.update({f"{tag}_depth_d": rows[i]["depth_d"], f"{tag}_I": rows[i]["I"], f"{tag}_nu": rows[i]["nu"],
-                        f"{tag}_kinetic_share_yy": rows[i]["kinetic_share_yy"]})
+                        f"{tag}_kinetic_share_yy": rows[i]["kinetic_share_yy"], f"{tag}_N_Pa": rows[i]["N_weight_Pa"]})
     return rows, summary
 
 

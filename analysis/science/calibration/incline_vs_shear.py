@@ -13,7 +13,9 @@ with their covariances) and ``docs/plane_shear/summary.csv`` (the plane-shear se
 * ``I_ratio`` = I_mean / I_shear and ``I_bulk_min_ratio`` = I_bulk_min / I_shear: above 1 when
   the incline flows faster than plane shear at its mu everywhere in its bulk;
 * ``dmu`` = mu_shear(I_mean) - tan(theta), ± 1 sigma (fit covariance and the incline's I_err);
-* ``dphi`` = nu_mean - phi_shear(I_mean), ± 1 sigma (phi law's covariance, the incline's nu_err and I_err);
+* ``dphi`` = nu_mean - phi_shear(I_mean), ± 1 sigma (phi law's covariance, the incline's nu_err and I_err),
+  against ``dphi_at_I_shear`` = phi_shear(I_shear) - phi_shear(I_mean), the dphi if the incline's grains were
+  at plane shear's I (a different definition of I would show as a dphi of that size);
 * the model-free check: the plane-shear point of largest I not above I_mean (seed mean, 95 %
   Student-t half-width): mu of plane shear grows with I, so a mu of that point above tan(theta)
   (``point_excess`` > its interval) means plane shear is more frictional than the incline at a lower I.
@@ -99,6 +101,8 @@ def compare_rows(cases: list[dict], fits: dict, shear_points: list[dict]) -> lis
             "mu_shear_at_I": m_s, "dmu": m_s - mu, "dmu_err": math.hypot(m_s_err, slope * I_err),
             "nu_mean": nu, "phi_shear_at_I": f_s, "dphi": nu - f_s,
             "dphi_err": math.sqrt(f_s_err ** 2 + nu_err ** 2 + (p_phi[1] * I_err) ** 2),
+            # the dphi an incline at plane shear's I (I_shear) would show at its measured I_mean
+            "dphi_at_I_shear": float(phi_linear(I_s, *p_phi) - f_s),
             "point_I": point[0], "point_mu": point[1], "point_mu_ci95": point[2],
             "point_excess": point[1] - mu,
         })
