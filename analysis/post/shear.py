@@ -40,7 +40,8 @@ SHEAR_VARIABLES = {
     "block_strain": V(_B, "1", "shear strain at the end of the block"),
     "p_yy": V(_B, "Pa", "block mean of the normal stress p_yy (servo target: pressure)"),
     "tau": V(_B, "Pa", "block mean of the shear stress -p_xy"),
-    "p_xx": V(_B, "Pa", "block mean of the normal stress p_xx"),
+    "p_xx": V(_B, "Pa", "block mean of the normal stress p_xx; its kinetic part includes the cell's uniform x drift "
+                        "relative to temp/deform's streaming profile (docs/plane_shear.md: 2-17 % of p_yy at I = 0.04-0.1)"),
     "phi": V(_B, "1", "block mean of the solid (area) fraction of unit-depth disks"),
     "gdot": V(_B, "1/s", "block mean of the imposed shear rate (velocity jump over the cell height)"),
     "mu": V(_B, "1", "friction coefficient of the block, <tau>/<p_yy>"),
