@@ -91,7 +91,7 @@ def test_calibration_band_of_a_linear_quantity_is_the_analytic_propagation(metho
 
 
 def test_model_band_carries_the_other_form_through_the_theory():
-    from analysis.science.bands import model_band
+    from analysis.science.models import model_band
 
     m = Model("paper", {"mu0": 0.27, "beta": 0.8, "nu": 0.79}, np.diag([1e-6, 1e-4, 1e-6]))
     form = Model("saturating_form", {"mu0": 0.289, "beta": 0.904, "nu": 0.79}, np.zeros((3, 3)))

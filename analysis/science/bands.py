@@ -20,7 +20,7 @@ Two methods:
 In both methods the band is widened, if needed, to contain the central curve fn(params):
 lo <= central <= hi everywhere.
 
-``calibration_band`` / ``model_band`` (what figures and claims call for a value's total 1σ): the
+``calibration_band`` (with ``models.model_band`` for a calibrated Model: what figures and claims call for a value's total 1σ): the
 covariance 1σ above and the fit-form spread (the same fn with the other fitted form of mu(I):
 linear against saturating), combined in quadrature (``CalibrationBand``).
 """
@@ -206,26 +206,3 @@ def calibration_band(fn, params, cov, form_params=None, names=None, method="line
         sd = np.asarray(b.sd, float)
     return CalibrationBand(central=central, sd_cov=np.asarray(b.sd, float), form_delta=delta, sd=sd,
                            lo=central - sd, hi=central + sd, method=method)
-
-
-def model_band(fn, model, form=None, mass_h=None, d=None, method="linear", **kw) -> CalibrationBand:
-    """``calibration_band`` of fn(theory.Rheology) for a calibrated ``models.Model`` and its other form.
-
-    A model whose slip length is proportional to h_flow needs ``mass_h`` [m] and ``d`` [m] (the
-    theory's h_flow = mass_h / nu follows the sampled nu, ``models.Model.band``).  ``form``: a Model
-    of the other fitted form (its mu0, beta, nu replace the model's; the slip law is kept).
-    """
-    from analysis.science.models import rheology_from
-
-    if model.needs_thickness:
-        if mass_h is None or d is None:
-            raise ValueError(f"model {model.name}: slip length proportional to h_flow, band needs mass_h and d")
-        kw.setdefault("bounds", {"slip_ratio": (0.0, math.inf)})
-
-        def f(p):
-            return fn(rheology_from(p, float(mass_h) / p["nu"], d))
-    else:
-        def f(p):
-            return fn(rheology_from(p))
-    fp = None if form is None else {k: form.params[k] for k in ("mu0", "beta", "nu")}
-    return calibration_band(f, model.params, model.cov, form_params=fp, method=method, **kw)

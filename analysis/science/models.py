@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 import theory
+from analysis.science.bands import CalibrationBand, calibration_band, theory_band, with_form_spread
 
 PAPER, SLIP, SLIP_PROP = "paper", "slip", "slip_proportional"
 PARAMS_PAPER = ("mu0", "beta", "nu")
@@ -162,6 +163,19 @@ class Model:
         """Slip length ell / d of this model for a case of flowing thickness h_flow [m] (0 without slip)."""
         return float(self.rheology_at(h_flow, d).slip_length_d)
 
+    def parameter_function(self, fn, mass_h, d, kw: dict):
+        """fn(theory.Rheology) as a function of this model's parameter dict (what the bands sample).
+
+        A proportional model needs ``mass_h`` [m] and ``d`` [m] (each parameter set gets the slip
+        length of h_flow = mass_h / nu); sets the bound slip_ratio >= 0 in ``kw``.
+        """
+        if not self.needs_thickness:
+            return lambda p: fn(rheology_from(p))
+        if mass_h is None or d is None:
+            raise ValueError(f"model {self.name}: slip length proportional to h_flow, band needs mass_h and d")
+        kw.setdefault("bounds", {"slip_ratio": (0.0, math.inf)})
+        return lambda p: fn(rheology_from(p, float(mass_h) / p["nu"], d))
+
     def band(self, fn, mass_h=None, d=None, **kw):
         """theory_band of fn(rheology) over this model's covariance (fn gets a theory.Rheology), widened by
         the fit-form spread when the model knows its other form (``form``; ``with_form=False``: not).
@@ -170,19 +184,8 @@ class Model:
         ``d`` [m]: each parameter set gets the slip length of h_flow = mass_h / nu (the sampled nu),
         as the theory's thickness follows nu (module docstring of the models).  Other models ignore them.
         """
-        from analysis.science.bands import theory_band, with_form_spread
-
         with_form = kw.pop("with_form", True)
-        if self.needs_thickness:
-            if mass_h is None or d is None:
-                raise ValueError(f"model {self.name}: slip length proportional to h_flow, band needs mass_h and d")
-            kw.setdefault("bounds", {"slip_ratio": (0.0, math.inf)})
-
-            def f(p):
-                return fn(rheology_from(p, float(mass_h) / p["nu"], d))
-        else:
-            def f(p):
-                return fn(rheology_from(p))
+        f = self.parameter_function(fn, mass_h, d, kw)
         b = theory_band(f, self.params, self.cov, **kw)
         if with_form and self.form:
             b = with_form_spread(b, f, {**self.params, **self.form})
@@ -314,3 +317,15 @@ def _form_params(r: dict) -> dict | None:
     beta = float(np.sum(I * f) / np.sum(I * I))
     nu = float((r.get("models") or {}).get(PAPER, {}).get("nu", r.get("nu")))
     return {"mu0": float(sat["mu_s"]), "beta": beta, "nu": nu}
+
+
+def model_band(fn, model: Model, form: Model | None = None, mass_h=None, d=None, method="linear",
+               **kw) -> CalibrationBand:
+    """``bands.calibration_band`` of fn(theory.Rheology) for a calibrated Model and its other form.
+
+    ``form``: a Model of the other fitted form of mu(I) (its mu0, beta, nu replace the model's; the
+    slip law is kept).  A proportional model needs ``mass_h`` [m] and ``d`` [m] (``Model.band``).
+    """
+    f = model.parameter_function(fn, mass_h, d, kw)
+    fp = None if form is None else {k: form.params[k] for k in ("mu0", "beta", "nu")}
+    return calibration_band(f, model.params, model.cov, form_params=fp, method=method, **kw)

@@ -36,9 +36,9 @@ import numpy as np
 
 import theory
 from analysis.science import ensemble
-from analysis.science.bands import calibration_band, model_band
+from analysis.science.bands import calibration_band
 from analysis.science.calibration import basal_slip, sources
-from analysis.science.models import PAPER, SLIP, Model
+from analysis.science.models import PAPER, SLIP, Model, model_band
 from analysis.science.tables import write_table
 from theory.saturating import SaturatingLaw
 from theory.saturating import steady_com_velocity as sat_vcom
