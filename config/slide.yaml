@@ -42,9 +42,9 @@ slide:
     seed: [1, 2, 3]
     thickness_ratio: 0.25
   angle:
-    description: "Slope angle at the three smallest volumes: 20, 25 and 35 deg, 2 seeds"
+    description: "Slope angle at the three smallest volumes: 20, 25 and 35 deg, 3 seeds"
     fidelity: fast
     H_d: [24, 36, 56]
     theta: [20, 25, 35]
-    seed: [1, 2]
+    seed: [1, 2, 3]
     thickness_ratio: 0.25
