@@ -38,11 +38,15 @@ def test_logistic_separated_outcomes_stay_finite_and_bracketed():
     h = np.array([4, 4, 5, 5, 6, 6, 7, 7], float)
     y = np.array([0, 0, 0, 0, 1, 1, 1, 1])
     fit = thr.logistic_fit(h, y)
-    assert fit["separated"]
+    assert fit["separated"] and fit["resolved"]
     assert 5.0 < fit["h50"] < 6.0
     assert math.isfinite(fit["h50_se"]) and fit["h50_se"] > 0
     mixed = thr.logistic_fit(h, np.array([0, 0, 1, 0, 1, 1, 0, 1]))
     assert not mixed["separated"]
+    # P falling with h, or a 50 % point beyond the thicknesses run: no threshold, said so
+    assert not thr.logistic_fit(h, 1 - y)["resolved"]
+    beyond = thr.logistic_fit(h, np.array([0, 0, 0, 0, 0, 1, 0, 1]))
+    assert beyond["resolved"] == (4 <= beyond["h50"] <= 7)
 
 
 def test_logistic_refuses_bad_outcomes_and_reports_one_sided_ones():
@@ -73,20 +77,26 @@ def test_pouliquen_fit_recovers_known_law():
         thr.pouliquen_fit(theta[:3], h_true[:3], se[:3])
 
 
-def test_flow_rule_fit_recovers_beta_gamma_and_keeps_only_thick_flows():
+def test_flow_rule_fit_recovers_beta_gamma_and_keeps_only_thick_measured_flows():
     rng = np.random.default_rng(3)
-    pq = {"theta1": 15.0, "theta2": 28.0, "L": 2.5, "cov": np.diag([0.01, 0.04, 0.0025]).tolist()}
     theta = np.array([17.0, 17.0, 17.0, 19.0, 19.0, 21.0, 21.0, 17.0])
     h_d = np.array([24.0, 48.0, 72.0, 24.0, 48.0, 24.0, 48.0, 6.0])
-    x = h_d / np.array([_pouliquen_by_hand(t, 15.0, 28.0, 2.5) for t in theta])
+    h_stop = np.array([_pouliquen_by_hand(t, 15.0, 28.0, 2.5) for t in theta])
+    x = h_d / h_stop
     beta, gamma = 0.3, 0.2
     se = np.full(x.size, 0.01)
     fr = beta * x - gamma + rng.normal(0, se)
-    fit = thr.flow_rule_fit(h_d, theta, fr, se, pq, n_draws=300)
+    eligible = theta < 21  # the 21 deg flows: h_stop not measured there
+    fit = thr.flow_rule_fit(h_d, theta, fr, se, h_stop, 0.02 * h_stop, eligible=eligible, n_draws=300)
     assert abs(fit["beta"] - beta) < 4 * fit["beta_se_fr"]
     assert abs(fit["Gamma"] - gamma) < 4 * fit["Gamma_se_fr"]
-    assert fit["used"][-1] is False and x[-1] < 3  # the 6 d flow is below 3 h_stop: left out
-    assert fit["beta_se_total"] >= fit["beta_se_fr"]
+    assert fit["used"] == list(eligible & (x >= 3))  # thin flows (below 3 h_stop) and 21 deg left out
+    assert sum(fit["used"]) == 4
+    assert fit["beta_se_total"] > fit["beta_se_fr"]
+    # h_stop known to 2 %: beta (a ratio to h_stop) scatters by about 2 % of itself over the draws
+    assert 0.005 < fit["beta_se_hstop"] / beta < 0.04
+    with pytest.raises(ValueError, match="need >= 3"):
+        thr.flow_rule_fit(h_d, theta, fr, se, h_stop, 0.02 * h_stop, eligible=theta > 20)
 
 
 def test_froude_number():
@@ -132,8 +142,13 @@ def test_report_from_synthetic_outcomes(tmp_path):
         flows = list(csv.DictReader(fh))
     with open(root / "fig3_ensemble.csv") as fh, open(root / "calibration_cases.csv") as fh2:
         assert len(flows) == len(list(csv.DictReader(fh))) + len(list(csv.DictReader(fh2)))
-    # flows at angles outside 16.5-17.5 deg are marked extrapolated and never fitted
+    # flows at angles outside the measured 16.5-17.5 deg have no h_stop (no extrapolation), never fitted;
+    # those at 17 deg take the logistic h50 of that angle
     for f in flows:
         if not 16.5 <= float(f["theta"]) <= 17.5:
-            assert f["in_fit"] == "False" and "extrapolated" in f["regime"]
+            assert f["in_fit"] == "False" and f["regime"] == "h_stop not measured at this angle"
+        else:
+            assert f["h_stop_from"] == "logistic h50 at this angle"
+    with open(out["thresholds"]) as fh:
+        assert all(row["resolved"] == "True" for row in csv.DictReader(fh))
     assert out["figure"].stat().st_size > 10000

@@ -7,8 +7,8 @@
   inverse of Pouliquen's (1999) tan theta = tan theta1 + (tan theta2 - tan theta1) / (1 + h / (L d)),
   weighted least squares on the h50 with their errors; (theta1, theta2, L) with covariance.
 * :func:`flow_rule_fit`: Fr = u / sqrt(g h cos theta) = beta h / h_stop(theta) - Gamma, weighted
-  least squares on the steady flows with h / h_stop >= 3, the uncertainty of h_stop(theta)
-  (Pouliquen's covariance) carried by resampling.
+  least squares on the steady flows with h / h_stop >= 3, the uncertainty of h_stop carried by
+  resampling.
 
 Pure numerics on arrays and rows (no I/O), so that the tests can feed them synthetic outcomes.
 """
@@ -30,9 +30,10 @@ def logistic_fit(h, flowing, max_iter: int = 200) -> dict:
     """Firth-penalised logistic fit of ``flowing`` (0/1) against ``h`` [d].
 
     Returns h50 (P = 1/2) [d], its standard error, the width s [d] (P from 27 % to 73 % over
-    h50 -+ s) and its error, the covariance of (a, b) in logit P = a + b h, the counts, and
+    h50 -+ s) and its error, the covariance of (a, b) in logit P = a + b h, the counts,
     ``separated``: True when some h splits the outcomes perfectly (then h50 is only bracketed
-    by the data: its error comes from Firth's penalty and is a lower bound in spirit)."""
+    by the data: its error comes from Firth's penalty), and ``resolved``: P increases with h and
+    h50 lies within the thicknesses run (otherwise ``note`` says why not)."""
     h = np.asarray(h, float)
     y = np.asarray(flowing, float)
     if h.size != y.size:
@@ -43,7 +44,7 @@ def logistic_fit(h, flowing, max_iter: int = 200) -> dict:
     out = {"n": int(h.size), "n_flowing": n_flow}
     if n_flow in (0, h.size) or np.unique(h).size < 2 or h.size < 3:
         return {**out, "h50": math.nan, "h50_se": math.nan, "s": math.nan, "s_se": math.nan, "a": math.nan,
-                "b": math.nan, "cov": [[math.nan] * 2] * 2, "separated": False, "converged": False,
+                "b": math.nan, "cov": [[math.nan] * 2] * 2, "separated": False, "converged": False, "resolved": False,
                 "note": "all flowing" if n_flow == h.size else "none flowing" if n_flow == 0
                 else "fewer than 3 outcomes" if h.size < 3 else "one thickness"}
     centre, scale = float(np.mean(h)), float(np.std(h)) or 1.0
@@ -78,8 +79,14 @@ def logistic_fit(h, flowing, max_iter: int = 200) -> dict:
     order = np.argsort(h)
     ys = y[order]
     separated = bool(np.all(np.diff(ys) >= 0) or np.all(np.diff(ys) <= 0))
+    if not b > 0:
+        note = "P(flowing) does not increase with h: no threshold resolved"
+    elif not h.min() <= h50 <= h.max():
+        note = "h50 outside the thicknesses run: a bound, not a threshold"
+    else:
+        note = ""
     return {**out, "h50": float(h50), "h50_se": h50_se, "s": float(s), "s_se": s_se, "a": float(a), "b": float(b),
-            "cov": cov.tolist(), "separated": separated, "converged": converged, "note": ""}
+            "cov": cov.tolist(), "separated": separated, "converged": converged, "resolved": not note, "note": note}
 
 
 def pouliquen_h(theta_deg, theta1_deg: float, theta2_deg: float, L: float):
@@ -123,27 +130,26 @@ def froude(u, h, theta_deg, g: float = 9.81):
     return np.asarray(u, float) / np.sqrt(g * np.asarray(h, float) * np.cos(np.radians(np.asarray(theta_deg, float))))
 
 
-def flow_rule_fit(h_d, theta_deg, fr, fr_se, pouliquen: dict, n_draws: int = 2000, seed: int = 0,
-                  theta_range: tuple[float, float] | None = None) -> dict:
-    """Fr = beta h / h_stop(theta) - Gamma on the flows with h / h_stop >= H_OVER_HSTOP_MIN.
+def flow_rule_fit(h_d, group, fr, fr_se, h_stop, h_stop_se, eligible=None, n_draws: int = 2000,
+                  seed: int = 0) -> dict:
+    """Fr = beta h / h_stop - Gamma on the eligible flows with h / h_stop >= H_OVER_HSTOP_MIN.
 
-    ``h_d`` [d], ``theta_deg``, ``fr`` and its error ``fr_se``; ``pouliquen``: a
-    :func:`pouliquen_fit` of h_stop; ``theta_range`` [deg]: only flows at angles inside it are
-    used (where h_stop was measured, not extrapolated).  Weighted least squares at the fitted h_stop (beta, Gamma,
-    their covariance, chi2, dof), then the spread of (beta, Gamma) over ``n_draws`` draws of
-    Pouliquen's parameters from their covariance (``*_se_hstop``), combined in quadrature into
-    ``*_se_total``.  Needs >= 3 flows in range (a line and one degree of freedom)."""
-    h_d, theta = np.asarray(h_d, float), np.asarray(theta_deg, float)
-    fr, fr_se = np.asarray(fr, float), np.asarray(fr_se, float)
-    p = np.array([pouliquen["theta1"], pouliquen["theta2"], pouliquen["L"]])
-    inside = np.ones(theta.size, bool)
-    if theta_range is not None:
-        inside = (theta >= theta_range[0] - 1e-9) & (theta <= theta_range[1] + 1e-9)
+    Per flow: ``h_d`` [d], ``group`` (its angle: flows of one group share one h_stop), ``fr`` and
+    its error ``fr_se``, ``h_stop`` [d] and its error ``h_stop_se``; ``eligible``: flows whose
+    h_stop is measured (not extrapolated).  Weighted least squares at the given h_stop (beta,
+    Gamma, their covariance, chi2, dof), then the spread of (beta, Gamma) over ``n_draws`` draws
+    of each group's h_stop from a normal law of its error (``*_se_hstop``, groups independent),
+    combined in quadrature into ``*_se_total``.  Needs >= 3 flows in range."""
+    h_d, fr, fr_se = np.asarray(h_d, float), np.asarray(fr, float), np.asarray(fr_se, float)
+    h_stop, h_stop_se = np.asarray(h_stop, float), np.asarray(h_stop_se, float)
+    group = np.asarray(group)
+    eligible = np.ones(h_d.size, bool) if eligible is None else np.asarray(eligible, bool)
+    eligible = eligible & np.isfinite(h_stop) & (h_stop > 0)
 
-    def fit(params):
-        with np.errstate(divide="ignore"):
-            x = h_d / pouliquen_h(theta, *params)
-        use = np.isfinite(x) & (x >= H_OVER_HSTOP_MIN) & inside
+    def fit(hs):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = np.where(eligible, h_d / hs, np.nan)
+        use = eligible & np.isfinite(x) & (x >= H_OVER_HSTOP_MIN)
         if use.sum() < 3:
             return None, use, x
         A = np.column_stack([x[use], -np.ones(use.sum())]) / fr_se[use, None]
@@ -152,17 +158,22 @@ def flow_rule_fit(h_d, theta_deg, fr, fr_se, pouliquen: dict, n_draws: int = 200
         coef = cov @ A.T @ bvec
         return (coef, cov, float(np.sum((A @ coef - bvec) ** 2))), use, x
 
-    res, use, x = fit(p)
+    res, use, x = fit(h_stop)
     if res is None:
-        raise ValueError(f"flow_rule_fit: {int(use.sum())} flows with h/h_stop >= {H_OVER_HSTOP_MIN:g}; need >= 3")
+        raise ValueError(f"flow_rule_fit: {int(use.sum())} flows with a measured h_stop and h/h_stop >= "
+                         f"{H_OVER_HSTOP_MIN:g}; need >= 3")
     (beta, gamma), cov, chi2 = res
     rng = np.random.default_rng(seed)
-    draws = rng.multivariate_normal(p, np.asarray(pouliquen["cov"]), size=n_draws)
+    labels = sorted(set(group[eligible].tolist()))
     coefs = []
-    for q in draws:
-        if not q[0] < q[1] or q[2] <= 0:
+    for _ in range(n_draws):
+        hs = h_stop.copy()
+        for label in labels:
+            sel = eligible & (group == label)
+            hs[sel] = h_stop[sel][0] + rng.normal() * h_stop_se[sel][0]
+        if np.any(hs[eligible] <= 0):
             continue
-        r, _, _ = fit(q)
+        r, _, _ = fit(hs)
         if r is not None:
             coefs.append(r[0])
     coefs = np.array(coefs)

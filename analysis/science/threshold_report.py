@@ -54,12 +54,12 @@ def thresholds_table(rows: list[dict]) -> list[dict]:
         out.append({"protocol": protocol, "threshold": LABEL[protocol], "theta": theta, "n": fit["n"],
                     "n_flowing": fit["n_flowing"], "h50_d": fit["h50"], "h50_se_d": fit["h50_se"],
                     "width_d": fit["s"], "width_se_d": fit["s_se"], "separated": fit["separated"],
-                    "converged": fit["converged"], "note": fit["note"]})
+                    "resolved": fit["resolved"], "converged": fit["converged"], "note": fit["note"]})
     return out
 
 
 def _pouliquen(thresholds: list[dict], protocol: str) -> dict | None:
-    sel = [t for t in thresholds if t["protocol"] == protocol and math.isfinite(t["h50_d"])]
+    sel = [t for t in thresholds if t["protocol"] == protocol and t["resolved"]]
     if len(sel) < 4:
         return None
     return thr.pouliquen_fit([t["theta"] for t in sel], [t["h50_d"] for t in sel], [t["h50_se_d"] for t in sel])
@@ -87,39 +87,49 @@ def steady_flows(fig3_rows: list[dict], calibration_rows: list[dict], d: float, 
     return out
 
 
-def flow_rule(flows: list[dict], pq_stop: dict, theta_range: tuple[float, float]) -> tuple[dict | None, list[dict]]:
-    """Every flow's h / h_stop (error from Pouliquen's covariance, delta method) and, when at least
-    three flows qualify, the flow-rule fit on those at h >= 3 h_stop inside ``theta_range`` (the
-    angles where h_stop was measured); the fit is None (with the reason) otherwise."""
-    p = np.array([pq_stop["theta1"], pq_stop["theta2"], pq_stop["L"]])
-    cov = np.asarray(pq_stop["cov"])
+def _h_stop_of(theta: float, thresholds: list[dict], pq: dict | None) -> tuple[float, float, str]:
+    """h_stop [d], its error and where it comes from, at angle ``theta``: the logistic h50 of that
+    angle when resolved; else Pouliquen's law inside the range of resolved angles (error by the
+    delta method on its covariance); else none (extrapolation is not used)."""
+    direct = [t for t in thresholds if t["protocol"] == "stop" and t["resolved"] and abs(t["theta"] - theta) < 1e-9]
+    if direct:
+        return direct[0]["h50_d"], direct[0]["h50_se_d"], "logistic h50 at this angle"
+    measured = [t["theta"] for t in thresholds if t["protocol"] == "stop" and t["resolved"]]
+    if pq is None or not measured or not min(measured) <= theta <= max(measured):
+        return math.nan, math.nan, "none: angle outside the measured h_stop (no extrapolation)"
+    p = np.array([pq["theta1"], pq["theta2"], pq["L"]])
+    h = float(thr.pouliquen_h(theta, *p))
+    steps = np.diag(1e-4 * np.maximum(np.abs(p), 1e-3))
+    grad = np.array([(thr.pouliquen_h(theta, *(p + e)) - thr.pouliquen_h(theta, *(p - e))) / (2 * e[i])
+                     for i, e in enumerate(steps)])
+    return h, float(math.sqrt(max(grad @ np.asarray(pq["cov"]) @ grad, 0.0))), "Pouliquen's law (interpolated)"
+
+
+def flow_rule(flows: list[dict], thresholds: list[dict], pq_stop: dict | None) -> tuple[tuple, list[dict]]:
+    """Every flow's h / h_stop and, when at least three flows qualify, the flow-rule fit on those
+    at h >= 3 h_stop whose h_stop is measured (:func:`_h_stop_of`); ((fit or None, reason), table)."""
+    hs = [_h_stop_of(f["theta"], thresholds, pq_stop) for f in flows]
     try:
         fit = thr.flow_rule_fit([f["h_d"] for f in flows], [f["theta"] for f in flows], [f["Fr"] for f in flows],
-                                [f["Fr_se"] for f in flows], pq_stop, theta_range=theta_range)
+                                [f["Fr_se"] for f in flows], [h[0] for h in hs], [h[1] for h in hs])
         used, reason = fit["used"], ""
     except ValueError as exc:
         fit, used, reason = None, [False] * len(flows), str(exc)
     table = []
-    for f, in_fit in zip(flows, used):
-        h_stop = float(thr.pouliquen_h(f["theta"], *p))
-        steps = np.diag(1e-4 * np.maximum(np.abs(p), 1e-3))
-        grad = np.array([(thr.pouliquen_h(f["theta"], *(p + e)) - thr.pouliquen_h(f["theta"], *(p - e))) / (2 * e[i])
-                         for i, e in enumerate(steps)])
-        h_stop_se = float(math.sqrt(max(grad @ cov @ grad, 0.0)))
-        x = f["h_d"] / h_stop if h_stop > 0 else math.inf
-        inside = theta_range[0] - 1e-9 <= f["theta"] <= theta_range[1] + 1e-9
-        if not inside:
-            regime = "h_stop extrapolated beyond the measured angles"
+    for f, (h_stop, h_stop_se, source), in_fit in zip(flows, hs, used):
+        x = f["h_d"] / h_stop if h_stop > 0 else math.nan
+        if not math.isfinite(x):
+            regime = "h_stop not measured at this angle"
         elif x >= thr.H_OVER_HSTOP_MIN:
             regime = "h >= 3 h_stop"
         else:
             regime = "h < 3 h_stop (near the threshold)"
         table.append({**{k: f[k] for k in ("source", "scene", "case", "theta", "h_d", "thickness", "n_seeds",
                                            "u", "u_se", "Fr", "Fr_se")},
-                      "h_stop_d": h_stop, "h_stop_se_d": h_stop_se, "h_over_hstop": x,
-                      "h_over_hstop_se": x * h_stop_se / h_stop if h_stop > 0 else math.nan,
-                      "h_stop_measured_angle": inside, "in_fit": bool(in_fit),
-                      "Fr_rule": fit["beta"] * x - fit["Gamma"] if fit else math.nan, "regime": regime})
+                      "h_stop_d": h_stop, "h_stop_se_d": h_stop_se, "h_stop_from": source, "h_over_hstop": x,
+                      "h_over_hstop_se": x * h_stop_se / h_stop if math.isfinite(x) else math.nan,
+                      "in_fit": bool(in_fit), "Fr_rule": fit["beta"] * x - fit["Gamma"] if fit else math.nan,
+                      "regime": regime})
     return (fit, reason), table
 
 
@@ -138,7 +148,9 @@ def figure(points, thresholds, fits, flow_table, path) -> None:
         ax.legend(fontsize=8)
     ax = axes[1, 0]
     for protocol, marker in (("stop", "o"), ("start", "s")):
-        sel = [t for t in thresholds if t["protocol"] == protocol and math.isfinite(t["h50_d"])]
+        sel = [t for t in thresholds if t["protocol"] == protocol and t["resolved"]]
+        if not sel:
+            continue
         ax.errorbar([t["theta"] for t in sel], [t["h50_d"] for t in sel], yerr=[t["h50_se_d"] for t in sel],
                     ls="none", marker=marker, capsize=2, label=LABEL[protocol])
         pq = fits.get(f"pouliquen_{protocol}")
@@ -183,7 +195,7 @@ def summary_md(thresholds, fits, flow_table) -> str:
              "Logistic fits of the outcome against the nominal thickness h_d (Firth's penalty; `separated`: "
              "some h splits the outcomes perfectly, h50 is then bracketed by the data).", "",
              _md_table(thresholds, ["threshold", "theta", "n", "n_flowing", "h50_d", "h50_se_d", "width_d",
-                                    "separated"]), ""]
+                                    "separated", "resolved", "note"]), ""]
     for protocol in ("stop", "start"):
         pq = fits.get(f"pouliquen_{protocol}")
         if pq:
@@ -191,13 +203,13 @@ def summary_md(thresholds, fits, flow_table) -> str:
                          f"theta2 = {pq['theta2']:.3g} ± {pq['theta2_se']:.2g}°, L = {pq['L']:.3g} ± {pq['L_se']:.2g} d "
                          f"(chi2 = {pq['chi2']:.3g}, dof {pq['dof']}).")
         else:
-            parts.append(f"Pouliquen's law for {LABEL[protocol]}: not fitted (fewer than 4 angles with a threshold).")
+            parts.append(f"Pouliquen's law for {LABEL[protocol]}: not fitted (fewer than 4 angles with a resolved threshold).")
     rule = fits.get("flow_rule")
     if not rule and "flow_rule_not_fitted" in fits:
         parts += ["", f"Flow rule: not fitted ({fits['flow_rule_not_fitted']})."]
     if flow_table:
-        parts += ["", _md_table(flow_table, ["source", "case", "theta", "h_d", "h_stop_d", "h_over_hstop", "Fr",
-                                             "Fr_rule", "regime"])]
+        parts += ["", _md_table(flow_table, ["source", "case", "theta", "h_d", "h_stop_d", "h_stop_from", "h_over_hstop",
+                                             "Fr", "Fr_rule", "regime"])]
     if rule:
         parts += ["", f"Flow rule on {rule['n_used']} steady flows with h ≥ 3 h_stop: beta = {rule['beta']:.3g} ± "
                       f"{rule['beta_se_total']:.2g}, Gamma = {rule['Gamma']:.3g} ± {rule['Gamma_se_total']:.2g} "
@@ -247,10 +259,9 @@ def write_report(outcome_paths, fig3_csv, calibration_csv, paths: dict, d: float
     points, thresholds = points_table(rows), thresholds_table(rows)
     fits: dict = {"pouliquen_stop": _pouliquen(thresholds, "stop"), "pouliquen_start": _pouliquen(thresholds, "start")}
     flow_table: list[dict] = []
-    if fits["pouliquen_stop"]:
+    if any(t["protocol"] == "stop" and t["resolved"] for t in thresholds):
         flows = steady_flows(_read_csv(fig3_csv), _read_csv(calibration_csv), d, g)
-        measured = [t["theta"] for t in thresholds if t["protocol"] == "stop" and math.isfinite(t["h50_d"])]
-        (rule, reason), flow_table = flow_rule(flows, fits["pouliquen_stop"], (min(measured), max(measured)))
+        (rule, reason), flow_table = flow_rule(flows, thresholds, fits["pouliquen_stop"])
         if rule:
             fits["flow_rule"] = {k: v for k, v in rule.items() if k not in ("h_over_hstop", "used")}
         else:  # too few flows at h >= 3 h_stop: said, not hidden
