@@ -147,6 +147,9 @@ def test_report_from_synthetic_outcomes(tmp_path):
     for f in flows:
         if not 16.5 <= float(f["theta"]) <= 17.5:
             assert f["in_fit"] == "False" and f["regime"] == "h_stop not measured at this angle"
+            # steeper than every measured angle: bounded below by the steepest one's h_stop only
+            h175 = _pouliquen_by_hand(17.5, t1, t2, L)
+            assert float(f["h_over_hstop_min"]) > 0.6 * float(f["h_d"]) / h175 and f["h_over_hstop_max"] == "inf"
         else:
             assert f["h_stop_from"] == "logistic h50 at this angle"
     with open(out["thresholds"]) as fh:

@@ -95,14 +95,31 @@ def _h_stop_of(theta: float, thresholds: list[dict], pq: dict | None) -> tuple[f
     if direct:
         return direct[0]["h50_d"], direct[0]["h50_se_d"], "logistic h50 at this angle"
     measured = [t["theta"] for t in thresholds if t["protocol"] == "stop" and t["resolved"]]
-    if pq is None or not measured or not min(measured) <= theta <= max(measured):
+    if not measured or not min(measured) <= theta <= max(measured):
         return math.nan, math.nan, "none: angle outside the measured h_stop (no extrapolation)"
+    if pq is None:
+        return math.nan, math.nan, "none: no Pouliquen fit to interpolate"
     p = np.array([pq["theta1"], pq["theta2"], pq["L"]])
     h = float(thr.pouliquen_h(theta, *p))
     steps = np.diag(1e-4 * np.maximum(np.abs(p), 1e-3))
     grad = np.array([(thr.pouliquen_h(theta, *(p + e)) - thr.pouliquen_h(theta, *(p - e))) / (2 * e[i])
                      for i, e in enumerate(steps)])
     return h, float(math.sqrt(max(grad @ np.asarray(pq["cov"]) @ grad, 0.0))), "Pouliquen's law (interpolated)"
+
+
+def h_stop_bracket(theta: float, thresholds: list[dict]) -> tuple[float, float]:
+    """Bounds [d] on h_stop(theta) from the resolved h_stop of the nearest measured angles on either
+    side, h_stop falling with theta: (h50 of the nearest steeper angle or 0, h50 of the nearest
+    gentler angle or inf), each widened by two standard errors; (nan, nan) without any."""
+    res = [t for t in thresholds if t["protocol"] == "stop" and t["resolved"]]
+    if not res:
+        return math.nan, math.nan
+    steeper = [t for t in res if t["theta"] >= theta - 1e-9]
+    gentler = [t for t in res if t["theta"] <= theta + 1e-9]
+    lo = min(steeper, key=lambda t: t["theta"]) if steeper else None
+    hi = max(gentler, key=lambda t: t["theta"]) if gentler else None
+    return (max(lo["h50_d"] - 2 * lo["h50_se_d"], 0.0) if lo else 0.0,
+            hi["h50_d"] + 2 * hi["h50_se_d"] if hi else math.inf)
 
 
 def flow_rule(flows: list[dict], thresholds: list[dict], pq_stop: dict | None) -> tuple[tuple, list[dict]]:
@@ -118,6 +135,7 @@ def flow_rule(flows: list[dict], thresholds: list[dict], pq_stop: dict | None) -
     table = []
     for f, (h_stop, h_stop_se, source), in_fit in zip(flows, hs, used):
         x = f["h_d"] / h_stop if h_stop > 0 else math.nan
+        lo, hi = h_stop_bracket(f["theta"], thresholds)
         if not math.isfinite(x):
             regime = "h_stop not measured at this angle"
         elif x >= thr.H_OVER_HSTOP_MIN:
@@ -128,6 +146,9 @@ def flow_rule(flows: list[dict], thresholds: list[dict], pq_stop: dict | None) -
                                            "u", "u_se", "Fr", "Fr_se")},
                       "h_stop_d": h_stop, "h_stop_se_d": h_stop_se, "h_stop_from": source, "h_over_hstop": x,
                       "h_over_hstop_se": x * h_stop_se / h_stop if math.isfinite(x) else math.nan,
+                      # bounds from the neighbouring measured angles (h_stop falls with theta), 2 sigma
+                      "h_over_hstop_min": f["h_d"] / hi if hi > 0 else math.nan,
+                      "h_over_hstop_max": f["h_d"] / lo if lo > 0 else math.inf,
                       "in_fit": bool(in_fit), "Fr_rule": fit["beta"] * x - fit["Gamma"] if fit else math.nan,
                       "regime": regime})
     return (fit, reason), table
@@ -209,7 +230,7 @@ def summary_md(thresholds, fits, flow_table) -> str:
         parts += ["", f"Flow rule: not fitted ({fits['flow_rule_not_fitted']})."]
     if flow_table:
         parts += ["", _md_table(flow_table, ["source", "case", "theta", "h_d", "h_stop_d", "h_stop_from", "h_over_hstop",
-                                             "Fr", "Fr_rule", "regime"])]
+                                             "h_over_hstop_min", "h_over_hstop_max", "Fr", "Fr_rule", "regime"])]
     if rule:
         parts += ["", f"Flow rule on {rule['n_used']} steady flows with h ≥ 3 h_stop: beta = {rule['beta']:.3g} ± "
                       f"{rule['beta_se_total']:.2g}, Gamma = {rule['Gamma']:.3g} ± {rule['Gamma_se_total']:.2g} "
