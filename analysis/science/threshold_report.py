@@ -267,10 +267,11 @@ def _read_csv_tsv(path) -> list[dict]:
 
 
 def write_report(outcome_paths, fig3_csv, calibration_csv, paths: dict, d: float | None = None,
-                 g: float | None = None, benchmarks=()) -> dict:
+                 g: float | None = None, benchmarks=(), predicted_cpu_s: float | None = None) -> dict:
     """Every output of the report (``paths``: cases, points, thresholds, flow_rule_cases, fits,
     summary, figure); returns the fits.  ``d`` [m] and ``g`` [m/s^2]: the runs' own by default;
-    ``benchmarks``: the runs' snakemake benchmark files (their costs go into the fits' JSON)."""
+    ``benchmarks``: the runs' snakemake benchmark files (their costs go into the fits' JSON), and
+    ``predicted_cpu_s``: the cost model's upper bound of all the runs (recorded beside them)."""
     rows = read_outcomes(outcome_paths)
     if not rows:
         raise ValueError("threshold report: no outcomes")
@@ -290,7 +291,7 @@ def write_report(outcome_paths, fig3_csv, calibration_csv, paths: dict, d: float
     fits["pouliquen_beta_glass"] = thr.POULIQUEN_BETA_GLASS
     fits["n_runs"] = len(rows)
     fits["lammps_loop_s_total"] = float(sum(r["loop_s"] for r in rows))
-    fits.update(run_costs(benchmarks))
+    fits.update(run_costs(benchmarks), predicted_cpu_s_upper_bound=predicted_cpu_s)
     write_csv(rows, paths["cases"])
     write_csv(points, paths["points"])
     write_csv(thresholds, paths["thresholds"])

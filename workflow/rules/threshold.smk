@@ -4,6 +4,7 @@
 #   snakemake -j1 threshold_docs --configfile config/threshold.yaml
 # The cases come from the config key `threshold` (analysis.scenes.ThresholdCase); each case works
 # in results/threshold/<scene>/<case>/, LAMMPS in a scratch folder next to lammps/.
+from analysis.dem.threshold import predicted_cpu_s as predicted_threshold_cpu_s
 from analysis.scenes import ThresholdLookup, threshold_cases_from_config
 
 THRESHOLDS = {(c.scene, c.name): c for c in threshold_cases_from_config(config)}
@@ -82,6 +83,8 @@ rule threshold_summary:
     params:
         # the runs' costs, summed into fits.json (read if present; not a rerun trigger)
         benchmarks=[f"benchmarks/threshold/{s}/{n}/threshold_run.tsv" for s, n in THRESHOLDS],
+        # the cost model's upper bound of every run, one core (analysis.dem.threshold.predicted_cpu_s)
+        predicted_cpu_s=round(sum(predicted_threshold_cpu_s(c) for c in THRESHOLDS.values()), 1),
     conda:
         "../envs/longrunout.yaml"
     log:

@@ -9,4 +9,4 @@ with logged(sm):
     print(write_report([f"{p}/outcome.json" for p in sm.input.raw], sm.input.fig3, sm.input.calibration,
                        {key: getattr(sm.output, key) for key in ("cases", "points", "thresholds", "flow_rule_cases",
                                                                  "fits", "summary", "figure")},
-                       benchmarks=sm.params.benchmarks))
+                       benchmarks=sm.params.benchmarks, predicted_cpu_s=sm.params.predicted_cpu_s))
