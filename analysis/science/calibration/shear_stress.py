@@ -135,7 +135,7 @@ def _atom_frames(path) -> list[dict]:
 
 NOTES = ["The stress bookkeeping of the plane-shear cell, after its steady stop (written by "
          "`python -m analysis.science.calibration.shear_stress`; mean ± standard error over frames a tenth "
-         "of a strain apart, 4 strains, one seed). mu_xy: tau / p_yy of the deck; asym: (W_yx - W_xy) / (A p_yy) "
+         "of a strain apart, 4 strains per run). mu_xy: tau / p_yy of the deck; asym: (W_yx - W_xy) / (A p_yy) "
          "from the torques on the grains (mu_yx = mu_xy - asym), asym_exact: the same from the change of the "
          "grains' spin; kinetic_yy, kinetic_xy: kinetic shares of p_yy and tau; kinetic_xx_drift: the cell's "
          "uniform x drift in the kinetic p_xx, over p_yy."]
