@@ -24,7 +24,7 @@ from analysis.dem.contact import time_step
 from analysis.dem.slide import fill_min_s, slope_packing
 from analysis.scenes import SlideCase, load_config, slide_cases_from_config
 
-SLIDE_TAU = 18.0  # slide duration / sqrt(H/g), upper envelope of the measured runs (17.8)
+SLIDE_TAU = 21.0  # slide duration / sqrt(H/g), upper envelope of the measured runs (20.96)
 FILL_TAU = 9.5  # fill duration / sqrt(h/g), h the layer thickness, upper envelope of the measured runs (9.46)
 FILL_EXTRA_S = 1.0  # and at least fill_min_s + FILL_EXTRA_S [s]
 
