@@ -46,7 +46,9 @@ def test_logistic_separated_outcomes_stay_finite_and_bracketed():
     # P falling with h, or a 50 % point beyond the thicknesses run: no threshold, said so
     assert not thr.logistic_fit(h, 1 - y)["resolved"]
     beyond = thr.logistic_fit(h, np.array([0, 0, 0, 0, 0, 1, 0, 1]))
-    assert beyond["resolved"] == (4 <= beyond["h50"] <= 7)
+    assert beyond["resolved"] == (beyond["h50"] - beyond["h50_se"] <= 7)
+    far = thr.logistic_fit(h, np.array([0, 0, 0, 0, 0, 0, 0, 1]))
+    assert (far["h50"] - far["h50_se"] > 7) == (not far["resolved"])
 
 
 def test_logistic_refuses_bad_outcomes_and_reports_one_sided_ones():
@@ -72,7 +74,10 @@ def test_pouliquen_fit_recovers_known_law():
     fit = thr.pouliquen_fit(theta, h_true + rng.normal(0, se), se)
     for name, true in (("theta1", t1), ("theta2", t2), ("L", L)):
         assert abs(fit[name] - true) < 4 * fit[f"{name}_se"], (name, fit[name], fit[f"{name}_se"])
-    assert fit["dof"] == 3
+    assert fit["dof"] == 3 and fit["constrained"]
+    # four noisy thresholds over one degree that do not fall with theta: the law is not constrained
+    loose = thr.pouliquen_fit([16.5, 16.75, 17.25, 17.5], [10.0, 2.0, 4.5, 2.7], [2.0, 6.5, 0.4, 0.35])
+    assert not loose["constrained"]
     with pytest.raises(ValueError, match=">= 4 angles"):
         thr.pouliquen_fit(theta[:3], h_true[:3], se[:3])
 
@@ -97,6 +102,15 @@ def test_flow_rule_fit_recovers_beta_gamma_and_keeps_only_thick_measured_flows()
     assert 0.005 < fit["beta_se_hstop"] / beta < 0.04
     with pytest.raises(ValueError, match="need >= 3"):
         thr.flow_rule_fit(h_d, theta, fr, se, h_stop, 0.02 * h_stop, eligible=theta > 20)
+
+
+def test_line_fit_recovers_a_known_line():
+    rng = np.random.default_rng(5)
+    x = np.array([24.0, 48.0, 72.0, 96.0, 24.0, 48.0])
+    se = np.full(x.size, 0.01)
+    fit = thr.line_fit(x, 0.014 * x + 0.13 + rng.normal(0, se), se)
+    assert abs(fit["a"] - 0.014) < 4 * fit["a_se"] and abs(fit["c"] - 0.13) < 4 * fit["c_se"]
+    assert fit["dof"] == 4
 
 
 def test_froude_number():

@@ -33,7 +33,7 @@ def logistic_fit(h, flowing, max_iter: int = 200) -> dict:
     h50 -+ s) and its error, the covariance of (a, b) in logit P = a + b h, the counts,
     ``separated``: True when some h splits the outcomes perfectly (then h50 is only bracketed
     by the data: its error comes from Firth's penalty), and ``resolved``: P increases with h and
-    h50 lies within the thicknesses run (otherwise ``note`` says why not)."""
+    h50 -+ its error reaches the thicknesses run (otherwise ``note`` says why not)."""
     h = np.asarray(h, float)
     y = np.asarray(flowing, float)
     if h.size != y.size:
@@ -79,14 +79,17 @@ def logistic_fit(h, flowing, max_iter: int = 200) -> dict:
     order = np.argsort(h)
     ys = y[order]
     separated = bool(np.all(np.diff(ys) >= 0) or np.all(np.diff(ys) <= 0))
+    resolved = bool(b > 0 and h50 + h50_se >= h.min() and h50 - h50_se <= h.max())
     if not b > 0:
         note = "P(flowing) does not increase with h: no threshold resolved"
+    elif not resolved:
+        note = "h50 beyond the thicknesses run by more than its error: a bound, not a threshold"
     elif not h.min() <= h50 <= h.max():
-        note = "h50 outside the thicknesses run: a bound, not a threshold"
+        note = "h50 beyond the thicknesses run, within its error"
     else:
         note = ""
     return {**out, "h50": float(h50), "h50_se": h50_se, "s": float(s), "s_se": s_se, "a": float(a), "b": float(b),
-            "cov": cov.tolist(), "separated": separated, "converged": converged, "resolved": not note, "note": note}
+            "cov": cov.tolist(), "separated": separated, "converged": converged, "resolved": resolved, "note": note}
 
 
 def pouliquen_h(theta_deg, theta1_deg: float, theta2_deg: float, L: float):
@@ -122,7 +125,21 @@ def pouliquen_fit(theta_deg, h, h_se) -> dict:
     out = {n: float(v) for n, v in zip(names, popt)}
     out.update({f"{n}_se": float(math.sqrt(pcov[i, i])) for i, n in enumerate(names)})
     out.update(cov=pcov.tolist(), chi2=float(resid @ resid), dof=int(theta.size - 3), n_angles=int(theta.size))
+    # constrained: every parameter away from its bounds and known better than its own size
+    at_bound = any(abs(v - b) < 1e-3 * max(1.0, abs(b)) for v, lo_hi in zip(popt, zip(*bounds)) for b in lo_hi)
+    out["constrained"] = bool(not at_bound and all(out[f"{n}_se"] < abs(out[n]) for n in names))
     return out
+
+
+def line_fit(x, y, y_se) -> dict:
+    """Weighted least squares y = a x + c: a, c, their errors and covariance, chi2, dof."""
+    x, y, y_se = (np.asarray(v, float) for v in (x, y, y_se))
+    A = np.column_stack([x, np.ones_like(x)]) / y_se[:, None]
+    cov = np.linalg.inv(A.T @ A)
+    a, c = cov @ A.T @ (y / y_se)
+    chi2 = float(np.sum((A @ np.array([a, c]) - y / y_se) ** 2))
+    return {"a": float(a), "c": float(c), "a_se": float(math.sqrt(cov[0, 0])), "c_se": float(math.sqrt(cov[1, 1])),
+            "cov": cov.tolist(), "chi2": chi2, "dof": int(x.size - 2), "n": int(x.size)}
 
 
 def froude(u, h, theta_deg, g: float = 9.81):

@@ -99,12 +99,30 @@ def _h_stop_of(theta: float, thresholds: list[dict], pq: dict | None) -> tuple[f
         return math.nan, math.nan, "none: angle outside the measured h_stop (no extrapolation)"
     if pq is None:
         return math.nan, math.nan, "none: no Pouliquen fit to interpolate"
+    if not pq.get("constrained", True):
+        return math.nan, math.nan, "none: Pouliquen's law not constrained by the thresholds"
     p = np.array([pq["theta1"], pq["theta2"], pq["L"]])
     h = float(thr.pouliquen_h(theta, *p))
     steps = np.diag(1e-4 * np.maximum(np.abs(p), 1e-3))
     grad = np.array([(thr.pouliquen_h(theta, *(p + e)) - thr.pouliquen_h(theta, *(p - e))) / (2 * e[i])
                      for i, e in enumerate(steps)])
     return h, float(math.sqrt(max(grad @ np.asarray(pq["cov"]) @ grad, 0.0))), "Pouliquen's law (interpolated)"
+
+
+def one_angle_rule(flows: list[dict], thresholds: list[dict]) -> dict | None:
+    """At the angle with the most steady flows: Fr = a h_d - Gamma (weighted least squares), so that
+    beta = a h_stop(theta); with h_stop only bracketed (:func:`h_stop_bracket`), beta is too:
+    [a h_lo, a h_hi].  None with fewer than 3 flows at any one angle."""
+    angles = sorted({f["theta"] for f in flows}, key=lambda t: -sum(f["theta"] == t for f in flows))
+    sel = [f for f in flows if f["theta"] == angles[0]] if angles else []
+    if len(sel) < 3:
+        return None
+    fit = thr.line_fit([f["h_d"] for f in sel], [f["Fr"] for f in sel], [f["Fr_se"] for f in sel])
+    lo, hi = h_stop_bracket(angles[0], thresholds)
+    return {"theta": angles[0], "slope_per_d": fit["a"], "slope_per_d_se": fit["a_se"], "Gamma": -fit["c"],
+            "Gamma_se": fit["c_se"], "chi2": fit["chi2"], "dof": fit["dof"], "n": fit["n"],
+            "h_stop_min_d": lo, "h_stop_max_d": hi, "beta_min": fit["a"] * lo, "beta_max": fit["a"] * hi,
+            "cases": [f["source"] + ":" + f["case"] for f in sel]}
 
 
 def h_stop_bracket(theta: float, thresholds: list[dict]) -> tuple[float, float]:
@@ -175,10 +193,10 @@ def figure(points, thresholds, fits, flow_table, path) -> None:
         ax.errorbar([t["theta"] for t in sel], [t["h50_d"] for t in sel], yerr=[t["h50_se_d"] for t in sel],
                     ls="none", marker=marker, capsize=2, label=LABEL[protocol])
         pq = fits.get(f"pouliquen_{protocol}")
-        if pq:
-            th = np.linspace(pq["theta1"] + 0.3, max(t["theta"] for t in sel) + 1, 200)
-            ax.plot(th, thr.pouliquen_h(th, pq["theta1"], pq["theta2"], pq["L"]), "-",
-                    label=f"Pouliquen fit, {LABEL[protocol]}")
+        if pq:  # over the measured angles only; dashed when the fit is not constrained
+            th = np.linspace(min(t["theta"] for t in sel), max(t["theta"] for t in sel), 200)
+            ax.plot(th, thr.pouliquen_h(th, pq["theta1"], pq["theta2"], pq["L"]), "-" if pq["constrained"] else "--",
+                    label=f"Pouliquen fit, {LABEL[protocol]}" + ("" if pq["constrained"] else " (not constrained)"))
     ax.set(xlabel="theta [deg]", ylabel="threshold thickness [d]", yscale="log")
     ax.legend(fontsize=8)
     ax = axes[1, 1]
@@ -196,6 +214,22 @@ def figure(points, thresholds, fits, flow_table, path) -> None:
         ax.plot(x, thr.POULIQUEN_BETA_GLASS * x, ":", label="Pouliquen (1999), glass beads: 0.136 h/h_stop")
         ax.set(xlabel="h / h_stop(theta)", ylabel="Fr = u / sqrt(g h cos theta)")
         ax.legend(fontsize=8)
+    elif fits.get("flow_rule_one_angle"):
+        one = fits["flow_rule_one_angle"]
+        for src, marker in (("fig3_ensemble.csv", "o"), ("calibration_cases.csv", "s")):
+            sel = [f for f in flow_table if f["source"] == src]
+            ax.errorbar([f["h_d"] for f in sel], [f["Fr"] for f in sel], yerr=[f["Fr_se"] for f in sel], ls="none",
+                        marker=marker, capsize=2, label=f"{src} (θ = " + ", ".join(
+                            f"{t:g}" for t in sorted({f['theta'] for f in sel})) + "°)")
+        x = np.linspace(0, max(f["h_d"] for f in flow_table) * 1.05, 50)
+        ax.plot(x, one["slope_per_d"] * x - one["Gamma"], "-", label=f"fit at {one['theta']:g}°")
+        for h_stop in (one["h_stop_min_d"], one["h_stop_max_d"]):
+            if 0 < h_stop < np.inf:
+                ax.plot(x, thr.POULIQUEN_BETA_GLASS * x / h_stop, ":",
+                        label=f"0.136 h/h_stop, h_stop = {h_stop:.3g} d (bound at {one['theta']:g}°)")
+        ax.set(xlabel="h [d]", ylabel="Fr = u / sqrt(g h cos theta)",
+               title="flow rule: h_stop only bracketed")
+        ax.legend(fontsize=7)
     fig.tight_layout()
     tmp = Path(path).with_name(f".{Path(path).name}.tmp.png")
     fig.savefig(tmp, dpi=110)
@@ -222,7 +256,9 @@ def summary_md(thresholds, fits, flow_table) -> str:
         if pq:
             parts.append(f"Pouliquen's law for {LABEL[protocol]}: theta1 = {pq['theta1']:.3g} ± {pq['theta1_se']:.2g}°, "
                          f"theta2 = {pq['theta2']:.3g} ± {pq['theta2_se']:.2g}°, L = {pq['L']:.3g} ± {pq['L_se']:.2g} d "
-                         f"(chi2 = {pq['chi2']:.3g}, dof {pq['dof']}).")
+                         f"(chi2 = {pq['chi2']:.3g}, dof {pq['dof']})"
+                         + ("." if pq["constrained"] else ": NOT CONSTRAINED (a parameter at its bound or its "
+                                                          "error above its value); not used to interpolate."))
         else:
             parts.append(f"Pouliquen's law for {LABEL[protocol]}: not fitted (fewer than 4 angles with a resolved threshold).")
     rule = fits.get("flow_rule")
@@ -231,6 +267,13 @@ def summary_md(thresholds, fits, flow_table) -> str:
     if flow_table:
         parts += ["", _md_table(flow_table, ["source", "case", "theta", "h_d", "h_stop_d", "h_stop_from", "h_over_hstop",
                                              "h_over_hstop_min", "h_over_hstop_max", "Fr", "Fr_rule", "regime"])]
+    one = fits.get("flow_rule_one_angle")
+    if one:
+        parts += ["", f"At {one['theta']:g}° ({one['n']} steady flows): Fr = {one['slope_per_d']:.3g} ± "
+                      f"{one['slope_per_d_se']:.2g} h/d − ({one['Gamma']:.3g} ± {one['Gamma_se']:.2g}) "
+                      f"(chi2 = {one['chi2']:.3g}, dof {one['dof']}); with h_stop between {one['h_stop_min_d']:.3g} and "
+                      f"{one['h_stop_max_d']:.3g} d, beta = slope x h_stop lies between {one['beta_min']:.3g} and "
+                      f"{one['beta_max']:.3g}."]
     if rule:
         parts += ["", f"Flow rule on {rule['n_used']} steady flows with h ≥ 3 h_stop: beta = {rule['beta']:.3g} ± "
                       f"{rule['beta_se_total']:.2g}, Gamma = {rule['Gamma']:.3g} ± {rule['Gamma_se_total']:.2g} "
@@ -288,6 +331,7 @@ def write_report(outcome_paths, fig3_csv, calibration_csv, paths: dict, d: float
             fits["flow_rule"] = {k: v for k, v in rule.items() if k not in ("h_over_hstop", "used")}
         else:  # too few flows at h >= 3 h_stop: said, not hidden
             fits["flow_rule_not_fitted"] = reason
+        fits["flow_rule_one_angle"] = one_angle_rule(flows, thresholds)
     fits["pouliquen_beta_glass"] = thr.POULIQUEN_BETA_GLASS
     fits["n_runs"] = len(rows)
     fits["lammps_loop_s_total"] = float(sum(r["loop_s"] for r in rows))
