@@ -48,3 +48,17 @@ slide:
     theta: [20, 25, 35]
     seed: [1, 2, 3]
     thickness_ratio: 0.25
+  fixed_H_thin:
+    description: "Fixed slope height H = 56 d at 30 deg, a thinner layer (h/H = 0.125): the volume at a fixed drop"
+    fidelity: fast
+    H_d: [56]
+    theta: [30]
+    seed: [1, 2, 3]
+    thickness_ratio: 0.125
+  fixed_H_thick:
+    description: "Fixed slope height H = 56 d at 30 deg, a thicker layer (h/H = 0.5): the volume at a fixed drop"
+    fidelity: fast
+    H_d: [56]
+    theta: [30]
+    seed: [1, 2, 3]
+    thickness_ratio: 0.5

@@ -131,10 +131,25 @@ def resolved(value: float, half: float) -> str:
     return "resolved" if abs(value) > half else "not resolved"
 
 
+def main_ratio(rows: list[dict]) -> float:
+    """The most common thickness_ratio of the runs: the fixed geometry of the volume sweep."""
+    counts: dict[float, int] = {}
+    for r in rows:
+        counts[float(r["thickness_ratio"])] = counts.get(float(r["thickness_ratio"]), 0) + 1
+    return max(counts, key=lambda k: (counts[k], -k))
+
+
+def at_main_ratio(rows: list[dict]) -> list[dict]:
+    ratio = main_ratio(rows)
+    return [r for r in rows if float(r["thickness_ratio"]) == ratio]
+
+
 def volume_trends(rows: list[dict]) -> list[dict]:
-    """Per angle with two volumes or more: slopes of ln(y) on ln(A_i) for the lengths (y = L_COM, R_f,
-    R_i, L) and for the same lengths over H (0 = no volume effect at the fixed geometry), H/L, alpha."""
+    """Per angle with two volumes or more at the fixed geometry (:func:`main_ratio`): slopes of ln(y)
+    on ln(A_i) for the lengths (y = L_COM, R_f, R_i, L) and for the same lengths over H (0 = no
+    volume effect at the fixed geometry), H/L, alpha."""
     out = []
+    rows = at_main_ratio(rows)
     for theta in sorted({float(r["theta"]) for r in rows}):
         sub = [r for r in rows if float(r["theta"]) == theta]
         if len({r["H_d"] for r in sub}) < 2:
@@ -157,6 +172,7 @@ def angle_trends(rows: list[dict]) -> list[dict]:
     more energy per unit mass and a smaller area (A = thickness_ratio H^2 / sin theta): a foot
     angle set by the volume would rise with the angle, one set by the energy would fall."""
     out = []
+    rows = at_main_ratio(rows)
     for H_d in sorted({float(r["H_d"]) for r in rows}):
         sub = [r for r in rows if float(r["H_d"]) == H_d]
         if len({r["theta"] for r in sub}) < 2:
@@ -166,6 +182,27 @@ def angle_trends(rows: list[dict]) -> list[dict]:
                     "theta_max": max(float(r["theta"]) for r in sub), "A_min_d2": min(r["A_i_d2"] for r in sub),
                     "A_max_d2": max(r["A_i_d2"] for r in sub), "alpha_vs_ln_ke_max": fit["slope"],
                     "alpha_vs_ln_ke_max_ci": fit["slope_ci"]})
+    return out
+
+
+def thickness_trends(rows: list[dict]) -> list[dict]:
+    """Per (angle, slope height) with two thickness ratios or more: the volume at a fixed drop H.
+    Slopes of ln(H/L), ln L_COM and ln R_f on ln A_i, and of alpha on ln A_i, with t intervals."""
+    out = []
+    for theta, H_d in sorted({(float(r["theta"]), float(r["H_d"])) for r in rows}):
+        sub = [r for r in rows if float(r["theta"]) == theta and float(r["H_d"]) == H_d]
+        ratios = sorted({float(r["thickness_ratio"]) for r in sub})
+        if len(ratios) < 2:
+            continue
+        A = [r["A_i_d2"] for r in sub]
+        row = {"theta": theta, "H_d": H_d, "n_runs": len(sub), "ratio_min": ratios[0], "ratio_max": ratios[-1],
+               "A_min_d2": min(A), "A_max_d2": max(A)}
+        for q in ("heim_ratio", "L_com_d", "R_f_d"):
+            fit = loglog_fit(A, [r[q] for r in sub])
+            row[f"{q}_exp"], row[f"{q}_exp_ci"] = fit["slope"], fit["slope_ci"]
+        fit = linear_fit([math.log(a) for a in A], [r["alpha_fit_deg"] for r in sub])
+        row["alpha_vs_ln_A"], row["alpha_vs_ln_A_ci"] = fit["slope"], fit["slope_ci"]
+        out.append(row)
     return out
 
 
@@ -194,6 +231,11 @@ def paper_rows(rows: list[dict], trends: list[dict], mu0: float) -> list[dict]:
         a = {"mean": t["alpha_fit_deg_exp"], "ci": t["alpha_fit_deg_exp_ci"], "n": t["n_runs"]}
         out.append(_pm_row(f"α independent of the volume for large slides (Campbell et al. 1995), θ = {t['theta']:g}°",
                            "d ln α / d ln A = 0", a, _within(a, 0.0)))
+    for t in thickness_trends(rows):
+        e = {"mean": t["heim_ratio_exp"], "ci": t["heim_ratio_exp_ci"], "n": t["n_runs"]}
+        out.append(_pm_row(f"H/L falls with the volume at a fixed drop H (Figs. 2, 7): H = {t['H_d']:g} d, θ = "
+                           f"{t['theta']:g}°, h/H = {t['ratio_min']:g}–{t['ratio_max']:g}, d ln(H/L)/d ln A",
+                           "< 0", e, resolved(t["heim_ratio_exp"], t["heim_ratio_exp_ci"])))
     s = mean_sem([r["R_i_over_paper"] for r in rows])
     out.append(_pm_row("Eq. 23: R_i = (H − H_COM)/tan θ", "ratio 1", s, _within(s, 1.0)))
     s = mean_sem([r["RiLcom_over_H_mu0"] for r in rows])
@@ -259,7 +301,8 @@ def summarize_slides(deposits, rheology_json, outputs, full_sweep_json=None) -> 
     ens = ensembles(rows)
     trends = volume_trends(rows)
     write_table([{k: r.get(k) for k in CASE_COLUMNS} for r in rows], csv_path=outputs.cases)
-    md_rows = [{"θ [°]": e["theta"], "H [d]": e["H_d"], "seeds": e["n_seeds"], "A [d²]": f"{e['A_i_d2_mean']:.0f}",
+    md_rows = [{"θ [°]": e["theta"], "H [d]": e["H_d"] if e["thickness_ratio"] == main_ratio(rows) else
+                f"{e['H_d']:g} (h/H {e['thickness_ratio']:g})", "seeds": e["n_seeds"], "A [d²]": f"{e['A_i_d2_mean']:.0f}",
                 "L_COM [d]": plus_minus(e["L_com_d_mean"], e["L_com_d_ci"]),
                 "R_f [d]": plus_minus(e["R_f_d_mean"], e["R_f_d_ci"]),
                 "H/L": plus_minus(e["heim_ratio_mean"], e["heim_ratio_ci"]),
@@ -282,6 +325,13 @@ def summarize_slides(deposits, rheology_json, outputs, full_sweep_json=None) -> 
                      f"{plus_minus(t['alpha_fit_deg_exp'], t['alpha_fit_deg_exp_ci'])} "
                      f"({resolved(t['alpha_fit_deg_exp'], t['alpha_fit_deg_exp_ci'])}). At the fixed geometry "
                      f"every length ∝ H without a volume effect: a resolved slope is a volume effect.")
+    for t in thickness_trends(rows):
+        notes.append(f"- Fixed drop H = {t['H_d']:g} d at θ = {t['theta']:g}°, h/H = {t['ratio_min']:g}–"
+                     f"{t['ratio_max']:g} ({t['n_runs']} runs, A = {t['A_min_d2']:.0f}–{t['A_max_d2']:.0f} d²): "
+                     f"d ln/d ln A of H/L {plus_minus(t['heim_ratio_exp'], t['heim_ratio_exp_ci'])}, of L_COM "
+                     f"{plus_minus(t['L_com_d_exp'], t['L_com_d_exp_ci'])}, of R_f "
+                     f"{plus_minus(t['R_f_d_exp'], t['R_f_d_exp_ci'])}; dα/d ln A "
+                     f"{plus_minus(t['alpha_vs_ln_A'], t['alpha_vs_ln_A_ci'])}°.")
     write_table(ens, csv_path=outputs.summary, md_path=outputs.md, notes=notes, md_rows=md_rows)
     prow = paper_rows(rows, trends, mu0)
     write_table(prow, csv_path=outputs.paper_rows_csv, md_path=outputs.paper_rows,
@@ -292,6 +342,8 @@ def summarize_slides(deposits, rheology_json, outputs, full_sweep_json=None) -> 
     fits = {"mu0": mu0, "cases": len(rows), "groups": len(ens), "trends": trends,
             "trends_by_theta": {f"{t['theta']:g}": t for t in trends},
             "angle_trends_by_H": {f"{t['H_d']:g}": t for t in angle_trends(rows)},
+            "thickness_ratio_main": main_ratio(rows),
+            "thickness_trends": {f"{t['theta']:g}_{t['H_d']:g}": t for t in thickness_trends(rows)},
             "grains_max": max(int(r["n_grains"]) for r in rows), "atoms_max": max(int(r["atoms"]) for r in rows),
             "loop_s_total": sum(float(r["loop_s"]) for r in rows), "cpu_s_total": sum(float(r["cpu_s"]) for r in rows),
             "cpu_s_max": max(float(r["cpu_s"]) for r in rows),

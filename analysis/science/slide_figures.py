@@ -29,7 +29,13 @@ def figure(rows: list[dict], ens: list[dict], path) -> None:
     intervals are in the tables); H/L against A;
     the foot angle against the energy per unit mass at the foot; R_f against the 2-D Eq. 22."""
     plt = _plt()
+    from analysis.science.slide import main_ratio
+
     fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
+    ratio = main_ratio(rows)
+    other = [r for r in rows if float(r["thickness_ratio"]) != ratio]
+    all_rows, rows, ens = rows, [r for r in rows if float(r["thickness_ratio"]) == ratio], \
+        [e for e in ens if e["thickness_ratio"] == ratio]
     thetas = sorted({e["theta"] for e in ens})
     colours = dict(zip(thetas, plt.rcParams["axes.prop_cycle"].by_key()["color"]))
     ax = axes[0, 0]
@@ -54,8 +60,15 @@ def figure(rows: list[dict], ens: list[dict], path) -> None:
                 label=f"θ = {theta:g}°")
         ax.plot([r["A_i_d2"] for r in runs], [r["heim_ratio"] for r in runs], "o", color=colours[theta], ms=2.5,
                 alpha=0.4)
-    ax.set(xscale="log", xlabel="A [d²]", ylabel="H/L", title="Heim's ratio against the volume (lines: seed means)")
+    if other:  # the volume at a fixed drop: every run at the (theta, H) of the other thickness ratios
+        theta_o, H_o = float(other[0]["theta"]), other[0]["H_d"]
+        fixed = [r for r in all_rows if float(r["theta"]) == theta_o and r["H_d"] == H_o]
+        ax.plot([r["A_i_d2"] for r in fixed], [r["heim_ratio"] for r in fixed], "kD", ms=4, mfc="none",
+                label=f"fixed H = {H_o:g} d, θ = {theta_o:g}°, h/H varied")
+    ax.set(xscale="log", xlabel="A [d²]", ylabel="H/L",
+           title=f"Heim's ratio against the volume (h/H = {ratio:g}; lines: seed means)")
     ax.legend(fontsize=7)
+    rows = all_rows
     ax = axes[1, 0]
     for theta in thetas:
         sub = [r for r in rows if float(r["theta"]) == theta]
