@@ -70,7 +70,8 @@ def window_rows(results, config, scene: str, min_T: list[float], steady_tol: flo
         if not path.exists():
             raise FileNotFoundError(f"{path}: no COM series of {case.scene}/{case.name}")
         data = read(path)[0]
-        t, v = np.asarray(data["t"], float), np.asarray(data["v_com"], float)
+        t, v = np.asarray(data["time"], float), np.asarray(data["v_com"], float)
+        t, v = t[t > 0], v[t > 0]  # the sample at t = 0 (at rest) is in no block
         dt = time_step(case.material, case.numerics)
         sample_every = max(1, steps(case.outputs["com_every_s"], dt) // 10)
         for m in min_T:
@@ -92,6 +93,13 @@ def window_rows(results, config, scene: str, min_T: list[float], steady_tol: flo
     return rows
 
 
+def _value(row: dict, key: str) -> float:
+    """A row's value; the simulated time of a stop not reached is the series' length (a lower bound)."""
+    if key == "stop_s" and not row["reached"]:
+        return row["series_end_s"]
+    return row[key]
+
+
 def paired(rows: list[dict], reference: float) -> list[dict]:
     """Per steady_min_T: paired relative differences against ``reference`` (mean, SE over seeds)."""
     ref = {r["seed"]: r for r in rows if r["steady_min_T"] == reference}
@@ -100,12 +108,17 @@ def paired(rows: list[dict], reference: float) -> list[dict]:
         sel = [r for r in rows if r["steady_min_T"] == m and r["seed"] in ref]
         entry = {"steady_min_T": m, "n": len(sel), "all_reached": all(r["reached"] for r in sel)}
         for key in ("v_inf", "T_fit", "stop_s"):
-            entry[key] = mean_se([r[key] / ref[r["seed"]][key] - 1.0 for r in sel])
+            entry[key] = mean_se([_value(r, key) / _value(ref[r["seed"]], key) - 1.0 for r in sel])
         out.append(entry)
     return out
 
 
-def markdown(rows: list[dict], reference: float = math.inf) -> str:
+def markdown(rows: list[dict], references=(math.inf, 3.0)) -> str:
+    """One table per reference steady_min_T (inf: the whole series)."""
+    return "\n".join(_table(rows, ref) for ref in references if any(r["steady_min_T"] == ref for r in rows))
+
+
+def _table(rows: list[dict], reference: float) -> str:
     from scipy import stats
 
     one = rows[0]
@@ -115,7 +128,7 @@ def markdown(rows: list[dict], reference: float = math.inf) -> str:
              f"below, Figure 3's one-mode fit up to each stop; paired by seed against "
              + ("the fit to the whole series" if math.isinf(reference) else f"steady_min_T = {reference:g}")
              + " (mean ± standard error; 95 % Student-t half-width in brackets; a stop not reached within the "
-             "series: `-`, fitted to the whole series).", "",
+             "series: `-`, fitted to the whole series, its simulated time the series' length).", "",
              "| steady_min_T | window [s] | stops [s] | Δ simulated time (CPU) | Δ v_inf | Δ T_fit |",
              "|---|---|---|---|---|---|"]
     for p in paired(rows, reference):
@@ -141,8 +154,8 @@ def main(argv=None) -> int:
     ap.add_argument("config")
     ap.add_argument("--scene", default="acceleration")
     ap.add_argument("--min-T", type=float, nargs="+", default=[1.5, 2.0, 3.0])
-    ap.add_argument("--reference", type=float, default=math.inf, help="steady_min_T of the reference "
-                    "(default: the whole series)")
+    ap.add_argument("--reference", type=float, nargs="+", default=[math.inf, 3.0],
+                    help="steady_min_T of each table's reference (inf: the whole series)")
     ap.add_argument("--csv", required=True)
     ap.add_argument("--md", required=True)
     args = ap.parse_args(argv)
