@@ -4,7 +4,8 @@
 # The volume sweep at a fixed geometry: thickness_ratio h/H = 0.25, so the cross-section area is
 # A = 0.25 H^2 / sin(theta) and H / A^(1/2) = 2 sin(theta)^(1/2) (1.41 at 30 deg; the paper's field
 # relation H = 1.5 V^(1/3) is the 3-D counterpart).  H_d from 24 to 135 d: A over 1.5 decades.
-# The full sweep of the issue (four angles, three seeds each) is config/slide_full.yaml.
+# Scenes fixed_H_thin/thick: the volume at a fixed drop (H = 56 d, h/H = 0.125 and 0.5).
+# The full sweep of the issue (four angles at every volume, three seeds each) is config/slide_full.yaml.
 # Same grains, contact law and fast fidelity as the default config.
 material:
   d: 0.1               # mean grain diameter [m]

@@ -66,7 +66,7 @@ def figure(rows: list[dict], ens: list[dict], path) -> None:
         ax.plot([r["A_i_d2"] for r in fixed], [r["heim_ratio"] for r in fixed], "kD", ms=4, mfc="none",
                 label=f"fixed H = {H_o:g} d, θ = {theta_o:g}°, h/H varied")
     ax.set(xscale="log", xlabel="A [d²]", ylabel="H/L",
-           title=f"Heim's ratio against the volume (h/H = {ratio:g}; lines: seed means)")
+           title=f"H/L against A (h/H = {ratio:g}; lines: seed means)")
     ax.legend(fontsize=7)
     rows = all_rows
     ax = axes[1, 0]
