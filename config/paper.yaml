@@ -48,12 +48,14 @@ ranks: 1
 
 scenes:
   acceleration:
-    description: "Figure 3: h = 2.4-9.6 m at 17 deg, each followed until steady (>= 3 T window after the transient); profiles over the steady window give each plateau's slip velocity u_b (the shear part v_inf - u_b of the claims)"
+    description: "Figure 3: h = 2.4-9.6 m at 17 deg, each followed until steady (>= 2 T window after the transient); profiles over the steady window give each plateau's slip velocity u_b (the shear part v_inf - u_b of the claims)"
     fidelity: production
     fidelity_by_h: {24: repose}   # near repose: the finer time step of the front
     stages: slope
     slope_stop: steady
-    steady_min_T: 3
+    # a 2 T window stops the 48 d layers 12.7 +- 4.7 % sooner than 3 T, with v_inf and T changed by
+    # +0.11 +- 0.45 % and +0.28 +- 1.24 % (not resolved; 3 seeds: bench/results/steady_window.md)
+    steady_min_T: 2
     steady_tol: 0.02
     duration_s: 600
     # a 96 d layer followed to steady flow is ~55 min of one core here (bench/results/paper_cost_check.csv).
