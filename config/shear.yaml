@@ -1,5 +1,5 @@
 # Plane shear at imposed normal stress: mu(I) and phi(I) of the incline's grains
-# (docs/plane_shear.md).  `snakemake -j2 --configfile config/shear.yaml shear_all`
+# (docs/plane_shear.md).  `snakemake -j2 shear_all --configfile config/shear.yaml`
 material:
   d: 0.1               # mean grain diameter [m]
   poisson: 0.235

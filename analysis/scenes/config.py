@@ -82,4 +82,4 @@ def check_calibration(config: dict) -> None:
     root = SCHEMA.parents[2]
     if not (path if path.is_absolute() else root / path).is_file():
         raise ConfigError(f"calibration.shear_rheology: {path} does not exist (the plane-shear calibration: "
-                          "`snakemake --configfile config/shear.yaml shear_docs`), or set calibration.source: incline")
+                          "`snakemake shear_docs --configfile config/shear.yaml`), or set calibration.source: incline")

@@ -1,7 +1,7 @@
 # Plane shear at imposed normal stress (lammps_inputs/in.shear.lmp, docs/plane_shear.md):
 # one Lees-Edwards cell per target inertial number I and seed, then the mu(I) and phi(I)
 # fits of every shear scene.
-#   snakemake -j2 --configfile config/shear.yaml shear_all
+#   snakemake -j2 shear_all --configfile config/shear.yaml
 # SHEAR_TARGETS lists the science outputs of every shear scene of the config.
 from analysis.scenes import shear_cases_from_config
 
@@ -143,7 +143,7 @@ rule shear_check:
 
 
 # The tracked copy of the reference scene's tables and figure (docs/plane_shear/), and of the
-# checks against it: `snakemake --configfile config/shear.yaml shear_docs`.
+# checks against it: `snakemake shear_docs --configfile config/shear.yaml`.
 SHEAR_DOC_FILES = ["summary.csv", "summary.md", "fits.json", "rheology.json", "mu_of_I.png"]
 
 

@@ -77,7 +77,7 @@ def shear_path(cfg: dict, root=".") -> Path:
     p = p if p.is_absolute() else Path(root) / p
     if not p.is_file():
         raise ValueError(f"calibration.shear_rheology: {cfg['shear_rheology']} does not exist (make it with "
-                         "`snakemake --configfile config/shear.yaml shear_docs`, or set calibration.source: incline)")
+                         "`snakemake shear_docs --configfile config/shear.yaml`, or set calibration.source: incline)")
     return p
 
 
