@@ -76,8 +76,9 @@ bench: venv
 RESULTS ?= results
 docs-figures:
 	mkdir -p docs/figures docs/default_run/tables
-	rm -f docs/figures/*.png docs/default_run/tables/*
+	rm -f docs/figures/*.png docs/figures/*.gif docs/default_run/tables/*
 	cp $(RESULTS)/figures/*.png docs/figures/
+	if ls $(RESULTS)/figures/*.gif > /dev/null 2>&1; then cp $(RESULTS)/figures/*.gif docs/figures/; fi
 	cp $(RESULTS)/tables/*.csv $(RESULTS)/tables/*.md docs/default_run/tables/
 	cp $(RESULTS)/calibration/rheology.json docs/default_run/
 
@@ -87,8 +88,9 @@ docs-figures:
 # with the calibration and slip law the figures used (figure_rheology.json, else theory_rheology.json).
 paper-docs:
 	mkdir -p docs/paper/figures docs/paper/tables
-	rm -f docs/paper/figures/*.png docs/paper/tables/* docs/paper/theory_rheology.json docs/paper/figure_rheology.json
+	rm -f docs/paper/figures/*.png docs/paper/figures/*.gif docs/paper/tables/* docs/paper/theory_rheology.json docs/paper/figure_rheology.json
 	cp $(RESULTS)/figures/*.png docs/paper/figures/
+	if ls $(RESULTS)/figures/*.gif > /dev/null 2>&1; then cp $(RESULTS)/figures/*.gif docs/paper/figures/; fi
 	cp $(RESULTS)/tables/*.csv $(RESULTS)/tables/*.md docs/paper/tables/
 	cp $(RESULTS)/calibration/rheology.json docs/paper/
 	for f in theory_rheology.json figure_rheology.json; do \
