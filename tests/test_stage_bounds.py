@@ -20,6 +20,11 @@ def _paper_cases():
     return {(c.scene, c.name): c for c in cases_from_config(load_config(ROOT / "config" / "paper.yaml"))}
 
 
+# The steady window the tracked runs were made with (config/paper.yaml of that run: Figure 3's scene
+# 3 T, since shortened to 2 T; the steady scene the schema's default 5 T): the CSV does not record it.
+RUN_STEADY_MIN_T = {"acceleration": 3.0, "steady": 5.0}
+
+
 def test_expected_stop_offsets_are_the_medians_of_the_paper_runs():
     cases = _paper_cases()
     steady, flat = [], []
@@ -28,7 +33,7 @@ def test_expected_stop_offsets_are_the_medians_of_the_paper_runs():
             c = cases[(row["scene"], row["case"])]
             seconds = float(row["simulated_s"])
             if c.slope_stop == "steady":
-                steady.append(seconds / c.acceleration_time_s - c.steady_min_T)
+                steady.append(seconds / c.acceleration_time_s - RUN_STEADY_MIN_T[c.scene])
                 continue
             d, g = c.material["d"], c.material["g"]
             rh = theory.Rheology(**c.steady_rheology)
@@ -43,7 +48,7 @@ def test_expected_stage_within_its_bound_and_ordered_by_thickness():
     cases = _paper_cases()
     acc = {c.h_d: c for c in cases.values() if c.scene == "acceleration"}
     expected = {h: stage_bounds.expected_stage_s(c) for h, c in acc.items()}
-    assert expected[96] == pytest.approx((3 + stage_bounds.STEADY_EXTRA_T) * acc[96].acceleration_time_s)
+    assert expected[96] == pytest.approx((acc[96].steady_min_T + stage_bounds.STEADY_EXTRA_T) * acc[96].acceleration_time_s)
     assert expected[24] < expected[48] < expected[72] < expected[96] <= stage_bounds.stage_bound_s(acc[96], "flow")
     for c in cases.values():
         assert 0 < stage_bounds.expected_stage_s(c) <= stage_bounds.stage_bound_s(c, "flow")
