@@ -63,3 +63,10 @@ slide:
     theta: [30]
     seed: [1, 2, 3]
     thickness_ratio: 0.5
+  angle_large:
+    description: "Slope angle at H = 88 d: 20, 25 and 35 deg, 3 seeds (the angle sweep over one decade of area)"
+    fidelity: fast
+    H_d: [88]
+    theta: [20, 25, 35]
+    seed: [1, 2, 3]
+    thickness_ratio: 0.25
