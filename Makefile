@@ -47,10 +47,11 @@ test: venv
 	@$(BIN)/pip freeze --exclude-editable > $(VENV)/test-versions.txt
 	$(BIN)/python -m pytest -q
 
-# Lint: ruff (pyproject.toml's [tool.ruff]) and Snakemake's own linter.  `snakefmt --check .`
-# (pyproject.toml's [tool.snakefmt]) runs in pre-commit on the rule files a commit touches.
+# Lint: ruff (pyproject.toml's [tool.ruff]), snakefmt on every rule file (its [tool.snakefmt]; also
+# in pre-commit) and Snakemake's own linter.
 lint: venv
 	$(BIN)/ruff check .
+	$(BIN)/snakefmt --check Snakefile workflow/rules bench/Snakefile bench/rules
 	$(BIN)/snakemake --lint
 
 # Before a commit: lint and the fast tests (those not marked lammps, workflow or slurm).

@@ -32,6 +32,7 @@ import numpy as np
 
 import theory
 from analysis.post.h5io import atomic_path
+from analysis.science import slide_figures
 from analysis.science.ensemble import T_INTERVAL_NOTE, mean_sem, t_quantile
 from analysis.science.tables import plus_minus, write_table
 
@@ -292,8 +293,6 @@ def summarize_slides(deposits, rheology_json, outputs, full_sweep_json=None) -> 
     Markdown), the case table, the paper rows (CSV + Markdown), the headline numbers (JSON) and the
     figures (``outputs``: summary, md, cases, paper_rows, paper_rows_csv, fits, figure, pictures,
     series paths)."""
-    from analysis.science import slide_figures
-
     mu0 = float(json.loads(Path(rheology_json).read_text())["mu0"])
     rows = [read_case(p, mu0) for p in deposits]
     if not rows:
@@ -365,7 +364,7 @@ def summarize_slides(deposits, rheology_json, outputs, full_sweep_json=None) -> 
     fits.update(cost_by_height(rows, full_sweep_json))
     with atomic_path(outputs.fits) as tmp:
         Path(tmp).write_text(json.dumps(fits, indent=1, sort_keys=True, default=float) + "\n")
-    slide_figures.figure(rows, ens, outputs.figure)
+    slide_figures.figure(rows, ens, outputs.figure, main_ratio(rows))
     slide_figures.deposit_pictures(rows, outputs.pictures)
     slide_figures.series_figure(rows, outputs.series)
     return fits

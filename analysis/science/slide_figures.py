@@ -24,15 +24,14 @@ def _plt():
     return plt
 
 
-def figure(rows: list[dict], ens: list[dict], path) -> None:
+def figure(rows: list[dict], ens: list[dict], path, ratio: float) -> None:
     """Four panels: L_COM, R_f, R_i against A (per angle: seed means as lines, runs as points; the
     intervals are in the tables); H/L against A;
-    the foot angle against the energy per unit mass at the foot; R_f against the 2-D Eq. 22."""
+    the foot angle against the energy per unit mass at the foot; R_f against the 2-D Eq. 22.
+    ``ratio``: the thickness_ratio of the volume sweep (``slide.main_ratio``); other runs are drawn apart."""
     plt = _plt()
-    from analysis.science.slide import main_ratio
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
-    ratio = main_ratio(rows)
     other = [r for r in rows if float(r["thickness_ratio"]) != ratio]
     all_rows, rows, ens = rows, [r for r in rows if float(r["thickness_ratio"]) == ratio], \
         [e for e in ens if e["thickness_ratio"] == ratio]

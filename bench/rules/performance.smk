@@ -12,14 +12,14 @@ if "pareto" in STUDIES:
             csv="results/pareto.csv",
             md="results/pareto.md",
             png="results/pareto.png",
-        params:
-            step="lrobench.performance.pareto:pareto_tables",
-            kwargs={k: STUDIES["pareto"][k] for k in ("reference", "fidelities", "default", "tolerance")},
         log:
             "raw/logs/pareto.log",
         localrule: True
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.performance.pareto:pareto_tables",
+            kwargs={k: STUDIES["pareto"][k] for k in ("reference", "fidelities", "default", "tolerance")},
         script:
             STEP
 
@@ -33,16 +33,21 @@ if "validation" in STUDIES:
             runs_csv="results/validation_runs.csv",
             csv="results/validation.csv",
             md="results/validation.md",
-        params:
-            step="lrobench.performance.validation:validation_tables",
-            kwargs={**{k: STUDIES["validation"][k] for k in ("reference", "fidelities", "default", "tolerance", "resolution")},
-                    # the measure of a scene depends on its stages (slope: v_COM; slope+flat: distance to rest)
-                    "scenes": {s: SUITE.project["scenes"][s]["stages"] for s in STUDIES["validation"]["scenes"]}},
         log:
             "raw/logs/validation.log",
         localrule: True
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.performance.validation:validation_tables",
+            kwargs={
+                **{
+                    k: STUDIES["validation"][k]
+                    for k in ("reference", "fidelities", "default", "tolerance", "resolution")
+                },
+                # the measure of a scene depends on its stages (slope: v_COM; slope+flat: distance to rest)
+                "scenes": {s: SUITE.project["scenes"][s]["stages"] for s in STUDIES["validation"]["scenes"]},
+            },
         script:
             STEP
 
@@ -55,34 +60,37 @@ if "scaling" in STUDIES:
             records=group_records("scaling") + group_records("pareto"),
         output:
             csv="results/scaling.csv",
-        params:
-            step="lrobench.performance.cost_fit:scaling_csv",
         log:
             "raw/logs/scaling.log",
         localrule: True
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.performance.cost_fit:scaling_csv",
         script:
             STEP
 
     rule cost_model:
         input:
-            csv="results/scaling.csv",
-            timing="results/timing.csv",  # the speed factor (bench.studies.timing is required)
             **({"ranks": "results/ranks.csv"} if "ranks" in STUDIES else {}),
             # the paper set's own runs refit the build cost and the thickness term (optional)
-            **({"paper": STUDIES["timing"]["paper_check"]["csv"]}
-               if STUDIES.get("timing", {}).get("paper_check") else {}),
+            **(
+                {"paper": STUDIES["timing"]["paper_check"]["csv"]}
+                if STUDIES.get("timing", {}).get("paper_check")
+                else {}
+            ),
+            csv="results/scaling.csv",
+            timing="results/timing.csv",  # the speed factor (bench.studies.timing is required)
         output:
             json="results/cost_model.json",
-        params:
-            step="lrobench.performance.cost_fit:cost_model_json",
-            kwargs={"paper_configs": STUDIES.get("timing", {}).get("paper_check", {}).get("configs", [])},
         log:
             "raw/logs/cost_model.log",
         localrule: True
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.performance.cost_fit:cost_model_json",
+            kwargs={"paper_configs": STUDIES.get("timing", {}).get("paper_check", {}).get("configs", [])},
         script:
             STEP
 
@@ -95,14 +103,13 @@ if "timing" in STUDIES:
         output:
             csv="results/timing.csv",
             md="results/timing.md",
-        params:
-            step="lrobench.performance.timing:timing_study",
-            kwargs={"cases": SUITE.timing_cases,
-                    **{k: STUDIES["timing"][k] for k in ("grid", "window_s", "repeats")}},
         log:
             "raw/logs/timing.log",
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.performance.timing:timing_study",
+            kwargs={"cases": SUITE.timing_cases, **{k: STUDIES["timing"][k] for k in ("grid", "window_s", "repeats")}},
         script:
             STEP
 
@@ -112,13 +119,13 @@ if "stability" in STUDIES:
     rule stability_run:
         output:
             record="raw/stability/{fidelity}/{packing}.json",
-        params:
-            step="lrobench.performance.stability:stability_run",
-            kwargs=lambda wc: {"case": stability_case(wc)},
         log:
             "raw/logs/stability/{fidelity}/{packing}.log",
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.performance.stability:stability_run",
+            kwargs=lambda wc: {"case": stability_case(wc)},
         script:
             STEP
 
@@ -128,34 +135,37 @@ if "stability" in STUDIES:
         output:
             csv="results/stability.csv",
             boundary_csv="results/stability_boundary.csv",
-        params:
-            step="lrobench.performance.stability:stability_tables",
-            kwargs={"overlap_limit_d": STUDIES["stability"]["overlap_limit_d"], "material": MATERIAL},
         log:
             "raw/logs/stability_tables.log",
         localrule: True
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.performance.stability:stability_tables",
+            kwargs={"overlap_limit_d": STUDIES["stability"]["overlap_limit_d"], "material": MATERIAL},
         script:
             STEP
 
     rule stability_map:
         input:
+            **({"scaling": "results/scaling.csv"} if "scaling" in STUDIES else {}),
             csv="results/stability.csv",
             # every scaling run adds a point to the overlap fit
-            **({"scaling": "results/scaling.csv"} if "scaling" in STUDIES else {}),
         output:
             json="results/stability_map.json",
             png="results/stability.png",
-        params:
-            step="lrobench.performance.stability:stability_map_json",
-            kwargs={"earlier": STUDIES["stability"].get("earlier"), "material": MATERIAL,
-                    "overlap_limit_d": STUDIES["stability"]["overlap_limit_d"]},
         log:
             "raw/logs/stability_map.log",
         localrule: True
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.performance.stability:stability_map_json",
+            kwargs={
+                "earlier": STUDIES["stability"].get("earlier"),
+                "material": MATERIAL,
+                "overlap_limit_d": STUDIES["stability"]["overlap_limit_d"],
+            },
         script:
             STEP
 
@@ -167,14 +177,14 @@ if "ranks" in STUDIES:
             packing=f"raw/packings/{SUITE.ranks_case.fidelity}/{SUITE.ranks_case.packing}/settled.restart",
         output:
             csv="results/ranks.csv",
-        params:
-            step="lrobench.performance.ranks:ranks_csv",
-            kwargs={"case": SUITE.ranks_case},
-        threads: 2  # two LAMMPS processes at once
         log:
             "raw/logs/ranks.log",
         conda:
             CONDA_ENV
+        threads: 2  # two LAMMPS processes at once
+        params:
+            step="lrobench.performance.ranks:ranks_csv",
+            kwargs={"case": SUITE.ranks_case},
         script:
             STEP
 
@@ -184,13 +194,13 @@ if "theory_speed" in STUDIES:
     rule theory_speed:
         output:
             csv="results/theory_speed.csv",
-        params:
-            step="lrobench.performance.theory_speed:theory_speed_csv",
-            kwargs=STUDIES["theory_speed"],
         log:
             "raw/logs/theory_speed.log",
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.performance.theory_speed:theory_speed_csv",
+            kwargs=STUDIES["theory_speed"],
         script:
             STEP
 
@@ -203,14 +213,14 @@ if "default_run" in STUDIES:
             stability_map="results/stability_map.json",
         output:
             json="results/default_run.json",
-        params:
-            step="lrobench.performance.default_run:default_run_json",
-            kwargs={"configfile": STUDIES["default_run"]["configfile"], "cores": STUDIES["default_run"]["cores"]},
-        threads: STUDIES["default_run"]["cores"]
         log:
             "raw/logs/default_run.log",
         conda:
             CONDA_ENV
+        threads: STUDIES["default_run"]["cores"]
+        params:
+            step="lrobench.performance.default_run:default_run_json",
+            kwargs={"configfile": STUDIES["default_run"]["configfile"], "cores": STUDIES["default_run"]["cores"]},
         script:
             STEP
 
@@ -247,14 +257,14 @@ if STUDIES.get("timing", {}).get("paper_check"):
             model="results/cost_model.json",
         output:
             csv="results/paper_cost_fit.csv",
-        params:
-            step="lrobench.performance.paper_refit:paper_cost_fit_csv",
-            kwargs={"configs": STUDIES["timing"]["paper_check"]["configs"]},
         log:
             "raw/logs/paper_cost_fit.log",
         localrule: True
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.performance.paper_refit:paper_cost_fit_csv",
+            kwargs={"configs": STUDIES["timing"]["paper_check"]["configs"]},
         script:
             STEP
 
@@ -269,12 +279,12 @@ if STUDIES.get("timing", {}).get("paper_check"):
         output:
             csv="results/schedule.csv",
             md="results/schedule.md",
-        params:
-            step="lrobench.performance.schedule_check:schedule_study",
         log:
             "raw/logs/schedule.log",
         localrule: True
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.performance.schedule_check:schedule_study",
         script:
             STEP

@@ -13,13 +13,13 @@ rule settle:
     output:
         restart="raw/packings/{fidelity}/{packing}/settled.restart",
         record="raw/packings/{fidelity}/{packing}/settle.json",
-    params:
-        step="lrobench.runs:settle",
-        kwargs=lambda wc: {"case": packing_case(wc)},
     log:
         "raw/logs/packings/{fidelity}/{packing}/settle.log",
     conda:
         CONDA_ENV
+    params:
+        step="lrobench.runs:settle",
+        kwargs=lambda wc: {"case": packing_case(wc)},
     script:
         STEP
 
@@ -29,12 +29,12 @@ rule run_group:
         packing="raw/packings/{fidelity}/{packing}/settled.restart",
     output:
         record="raw/runs/{study}/{fidelity}/{packing}.json",
-    params:
-        step="lrobench.runs:run_group",
-        kwargs=lambda wc: {"group": flow_group(wc)},
     log:
         "raw/logs/runs/{study}/{fidelity}/{packing}.log",
     conda:
         CONDA_ENV
+    params:
+        step="lrobench.runs:run_group",
+        kwargs=lambda wc: {"group": flow_group(wc)},
     script:
         STEP

@@ -11,13 +11,13 @@ if "restitution" in STUDIES:
     rule restitution:
         output:
             csv="results/restitution.csv",
-        params:
-            step="lrobench.verification.restitution:restitution_csv",
-            kwargs={"material": MATERIAL, **STUDIES["restitution"]},
         log:
             "raw/logs/restitution.log",
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.verification.restitution:restitution_csv",
+            kwargs={"material": MATERIAL, **STUDIES["restitution"]},
         script:
             STEP
 
@@ -27,13 +27,13 @@ if "pair_style" in STUDIES:
     rule pair_style_collisions:
         output:
             csv="results/pair_style_collisions.csv",
-        params:
-            step="lrobench.verification.pair_style:collisions_csv",
-            kwargs={"material": MATERIAL, "collisions": STUDIES["pair_style"]["collisions"]},
         log:
             "raw/logs/pair_style_collisions.log",
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.verification.pair_style:collisions_csv",
+            kwargs={"material": MATERIAL, "collisions": STUDIES["pair_style"]["collisions"]},
         script:
             STEP
 
@@ -42,13 +42,13 @@ if "pair_style" in STUDIES:
             records=group_records("pair_style"),
         output:
             csv="results/pair_style_layer.csv",
-        params:
-            step="lrobench.verification.pair_style:layer_csv",
-            kwargs={"material": MATERIAL},
         log:
             "raw/logs/pair_style_layer.log",
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.verification.pair_style:layer_csv",
+            kwargs={"material": MATERIAL},
         script:
             STEP
 
@@ -58,12 +58,12 @@ if "theory_accuracy" in STUDIES:
     rule theory_accuracy:
         output:
             doc=f"{SUITE.docs_dir}/theory_accuracy.md",
-        params:
-            step="lrobench.verification.theory_accuracy:theory_accuracy_doc",
         log:
             "raw/logs/theory_accuracy.log",
         localrule: True
         conda:
             CONDA_ENV
+        params:
+            step="lrobench.verification.theory_accuracy:theory_accuracy_doc",
         script:
             STEP

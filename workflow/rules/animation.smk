@@ -13,15 +13,15 @@ rule animation:
             caption="../report/animation.rst",
             category="Grains",
         ),
+    log:
+        "logs/science/animation_{scene}_{case}.log",
+    localrule: True
+    conda:
+        "../envs/longrunout.yaml"
     params:
         # at most 60 frames of the dump at 4 frames per second, under 3 MB (lower dpi until it fits)
         max_frames=60,
         fps=4,
         max_bytes=3_000_000,
-    conda:
-        "../envs/longrunout.yaml"
-    log:
-        "logs/science/animation_{scene}_{case}.log",
-    localrule: True
     script:
         "../scripts/animation.py"

@@ -7,7 +7,6 @@ from analysis.dem.cost import expected_cpu_seconds, runtime_minutes
 from analysis.dem.stability import check_cases
 from analysis.scenes import cases_from_config, check_config, packings_from_cases
 
-
 # In place: numbers written 1.31e10 read as numbers, schema (workflow/schemas/config.schema.yaml,
 # defaults filled in) and semantics; an error names its key and stops before anything runs.
 check_config(config)
@@ -86,8 +85,7 @@ def _has_profiles(case) -> bool:
 
 def _ensemble_key(case) -> tuple:
     """Every swept parameter but the seed (as analysis.science.ensemble groups the results)."""
-    return (case.scene, case.h_d, case.theta, case.H_com, case.width_d, case.material.get("d"),
-            case.material.get("g"))
+    return (case.scene, case.h_d, case.theta, case.H_com, case.width_d, case.material.get("d"), case.material.get("g"))
 
 
 def select_cases(cases) -> dict:
@@ -111,8 +109,11 @@ def select_cases(cases) -> dict:
         "onset": by("onset"),
         "deceleration": [c for c in dec if _ensemble_key(c) == _ensemble_key(top)] if top is not None else [],
         # every scene named runout* (e.g. runout_d, runout_g sweeping d and g) and the deceleration scene
-        "runout": [c for c in cases if (c.scene.startswith("runout") or c.scene == "deceleration")
-                   and c.has_flat and c.H_com is not None],
+        "runout": [
+            c
+            for c in cases
+            if (c.scene.startswith("runout") or c.scene == "deceleration") and c.has_flat and c.H_com is not None
+        ],
     }
 
 
@@ -125,27 +126,52 @@ def science_targets(sel: dict) -> list[str]:
     """Figure and table paths for the scenes present; nothing without >= 2 steady angles."""
     if len({c.theta for c in sel["steady"]}) < 2:
         return []
-    out = ["results/calibration/rheology.json", "results/calibration/theory_rheology.json", "results/figures/mu_of_I.png",
-           "results/tables/calibration_cases.csv", "results/tables/calibration_ensemble.csv",
-           "results/tables/calibration_check.csv", "results/tables/calibration_check.md",
-           "results/calibration/figure_rheology.json", "results/tables/slip_choice.csv", "results/tables/slip_choice.md"]
+    out = [
+        "results/calibration/rheology.json",
+        "results/calibration/theory_rheology.json",
+        "results/figures/mu_of_I.png",
+        "results/tables/calibration_cases.csv",
+        "results/tables/calibration_ensemble.csv",
+        "results/tables/calibration_check.csv",
+        "results/tables/calibration_check.md",
+        "results/calibration/figure_rheology.json",
+        "results/tables/slip_choice.csv",
+        "results/tables/slip_choice.md",
+    ]
     if sel["acceleration"]:
-        out += ["results/figures/fig3_com_velocity.png", "results/tables/fig3_errors.csv",
-                "results/tables/fig3_errors.md", "results/tables/fig3_ensemble.csv",
-                "results/tables/fig3_ensemble.md", "results/tables/fig3_startup.csv",
-                "results/tables/fig3_startup.md", "results/tables/fig3_early.csv", "results/tables/fig3_early.md",
-                "results/tables/fig3_onset_acceleration.csv", "results/tables/fig3_onset_acceleration.md"]
+        out += [
+            "results/figures/fig3_com_velocity.png",
+            "results/tables/fig3_errors.csv",
+            "results/tables/fig3_errors.md",
+            "results/tables/fig3_ensemble.csv",
+            "results/tables/fig3_ensemble.md",
+            "results/tables/fig3_startup.csv",
+            "results/tables/fig3_startup.md",
+            "results/tables/fig3_early.csv",
+            "results/tables/fig3_early.md",
+            "results/tables/fig3_onset_acceleration.csv",
+            "results/tables/fig3_onset_acceleration.md",
+        ]
     if sel.get("onset"):
         out += ["results/figures/fig3_onset.png", "results/tables/fig3_onset.csv", "results/tables/fig3_onset.md"]
     if sel["deceleration"]:
-        out += ["results/figures/fig4_flat_profiles.png", "results/tables/fig4_ensemble.csv",
-                "results/tables/fig4_ensemble.md", "results/tables/fig4_creep.csv", "results/tables/fig4_creep.md"]
+        out += [
+            "results/figures/fig4_flat_profiles.png",
+            "results/tables/fig4_ensemble.csv",
+            "results/tables/fig4_ensemble.md",
+            "results/tables/fig4_creep.csv",
+            "results/tables/fig4_creep.md",
+        ]
     out += [grain_picture_path(c) for c in grain_picture_cases(sel)]
     out += [animation_path(c) for c in grain_picture_cases(sel)]
     if sel["runout"]:
-        out += ["results/figures/fig5_flat_distance.png", "results/tables/fig5_runout.csv",
-                "results/tables/fig5_runout.md", "results/tables/fig5_ensemble.csv",
-                "results/tables/fig5_ensemble.md"]
+        out += [
+            "results/figures/fig5_flat_distance.png",
+            "results/tables/fig5_runout.csv",
+            "results/tables/fig5_runout.md",
+            "results/tables/fig5_ensemble.csv",
+            "results/tables/fig5_ensemble.md",
+        ]
     if sel["acceleration"] and sel["runout"]:
         out += ["results/tables/paper_claims.csv", "results/tables/paper_claims.md"]
     return out
@@ -174,9 +200,11 @@ def provenance_of(cases) -> str:
     for scene in dict.fromkeys(c.scene for c in cases):
         cs = [c for c in cases if c.scene == scene]
         fids = {c.fidelity: c.numerics for c in cs}
-        fid = "; ".join(f"fidelity '{n}' (E = {num.get('E', 'default')} Pa, dt_factor {num.get('dt_factor', 'default')})"
-                        + (f" for [{', '.join(c.name for c in cs if c.fidelity == n)}]" if len(fids) > 1 else "")
-                        for n, num in fids.items())
+        fid = "; ".join(
+            f"fidelity '{n}' (E = {num.get('E', 'default')} Pa, dt_factor {num.get('dt_factor', 'default')})"
+            + (f" for [{', '.join(c.name for c in cs if c.fidelity == n)}]" if len(fids) > 1 else "")
+            for n, num in fids.items()
+        )
         parts.append(f"scene '{scene}' [{', '.join(c.name for c in cs)}], {fid}")
     return "; ".join(parts) or "no cases"
 
@@ -216,5 +244,7 @@ def collapse_of(wildcards):
     key = (wildcards.cscene, wildcards.ccase)
     if key not in COLLAPSES:
         known = ", ".join(sorted(n for s, n in COLLAPSES if s == wildcards.cscene)) or "none"
-        raise ValueError(f"no collapse case '{wildcards.ccase}' in collapse scene '{wildcards.cscene}' (known: {known})")
+        raise ValueError(
+            f"no collapse case '{wildcards.ccase}' in collapse scene '{wildcards.cscene}' (known: {known})"
+        )
     return COLLAPSES[key]

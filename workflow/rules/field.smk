@@ -27,15 +27,15 @@ rule field_figures:
         ),
         csv="results/tables/field_runout_errors.csv",
         md="results/tables/field_runout_errors.md",
+    log:
+        "logs/field/field_figures.log",
+    localrule: True
+    conda:
+        "../envs/longrunout.yaml"
     params:
         # The paper's values; the config schema has no key for them (see analysis/science/field.py).
         mu0=FIELD_MU0,
         alpha_thr=FIELD_ALPHA_THR,
-    conda:
-        "../envs/longrunout.yaml"
-    log:
-        "logs/field/field_figures.log",
-    localrule: True
     script:
         "../scripts/field_figures.py"
 

@@ -17,15 +17,15 @@ rule render_flow:
         code=RENDER_CODE,
     output:
         deck="results/{scene}/{case}/in.flow.lmp",
-    params:
-        case=case_of,
-        settings=lambda wc: settings_of(case_of(wc), "run"),
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/render_flow.log",
     priority: lambda wc: case_priority(case_of(wc))  # same order as its run
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        case=case_of,
+        settings=lambda wc: settings_of(case_of(wc), "run"),
     script:
         "../scripts/render_flow.py"
 
@@ -36,25 +36,25 @@ rule run_flow:
         restart=lambda wc: f"{packing_dir(case_of(wc))}/settled.restart",
     output:
         raw=directory("results/{scene}/{case}/lammps"),
-    params:
-        case=case_of,
-        settings=lambda wc: settings_of(case_of(wc), "run"),
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/run_flow.log",
     benchmark:
         "benchmarks/{scene}/{case}/run_flow.tsv"
-    threads: RANKS
     # Longest runs first (the expected CPU of each run, analysis.dem.schedule.case_priority), so that
     # no long run is left alone on one core at the end.  One rank per run: on 2 cores the set packs
     # to its CPU / 2 with one-rank jobs, and 2 ranks for the 96 d Figure 3 runs would end it later
     # (0.93 efficiency per rank; bench/results/schedule.md).
     priority: lambda wc: case_priority(case_of(wc))
+    conda:
+        "../envs/longrunout.yaml"
+    threads: RANKS
     resources:
         tasks=RANKS,
         mpi="mpirun",
         runtime=lambda wc: runtime_minutes(case_of(wc), "flow", RANKS),
         mem_mb=2000,
+    params:
+        case=case_of,
+        settings=lambda wc: settings_of(case_of(wc), "run"),
     script:
         "../scripts/run_flow.py"

@@ -5,23 +5,23 @@
 
 
 rule initial_packing:
-    output:
-        data="results/packings/{fidelity}/{packing}/initial.data",
-        deck="results/packings/{fidelity}/{packing}/in.settle.lmp",
     input:
         template=TEMPLATES / "in.settle.lmp",
         contact=TEMPLATES / "contact.lmp",
         partials=TEMPLATES / "checkpoint.lmp",  # imported by in.settle.lmp
         code=RENDER_CODE,
-    params:
-        case=packing_of,
-        settings=lambda wc: settings_of(packing_of(wc), "packing"),
-    conda:
-        "../envs/longrunout.yaml"
+    output:
+        data="results/packings/{fidelity}/{packing}/initial.data",
+        deck="results/packings/{fidelity}/{packing}/in.settle.lmp",
     log:
         "logs/packings/{fidelity}/{packing}/initial_packing.log",
     priority: 1000000
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        case=packing_of,
+        settings=lambda wc: settings_of(packing_of(wc), "packing"),
     script:
         "../scripts/initial_packing.py"
 
@@ -34,21 +34,21 @@ rule settle:
         restart="results/packings/{fidelity}/{packing}/settled.restart",
         dump="results/packings/{fidelity}/{packing}/settled.dump",
         layer="results/packings/{fidelity}/{packing}/layer.json",
-    params:
-        case=packing_of,
-        settings=lambda wc: settings_of(packing_of(wc), "packing"),
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/packings/{fidelity}/{packing}/settle.log",
     benchmark:
         "benchmarks/packings/{fidelity}/{packing}/settle.tsv"
-    threads: RANKS
     priority: 1000000  # a packing unlocks every case that shares it
+    conda:
+        "../envs/longrunout.yaml"
+    threads: RANKS
     resources:
         tasks=RANKS,
         mpi="mpirun",
         runtime=lambda wc: runtime_minutes(packing_of(wc), "settle", RANKS),
         mem_mb=2000,
+    params:
+        case=packing_of,
+        settings=lambda wc: settings_of(packing_of(wc), "packing"),
     script:
         "../scripts/settle.py"

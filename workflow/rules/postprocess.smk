@@ -7,16 +7,16 @@ rule com_series:
         layer=lambda wc: f"{packing_dir(case_of(wc))}/layer.json",
     output:
         "results/{scene}/{case}/com.h5",
-    params:
-        case=case_of,
-        settings=lambda wc: settings_of(case_of(wc), "all"),
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/com_series.log",
     benchmark:
         "benchmarks/{scene}/{case}/com_series.tsv"
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        case=case_of,
+        settings=lambda wc: settings_of(case_of(wc), "all"),
     script:
         "../scripts/com_series.py"
 
@@ -27,16 +27,16 @@ rule depth_profiles:
         layer=lambda wc: f"{packing_dir(case_of(wc))}/layer.json",
     output:
         "results/{scene}/{case}/profiles.h5",
-    params:
-        case=case_of,
-        settings=lambda wc: settings_of(case_of(wc), "all"),
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/depth_profiles.log",
     benchmark:
         "benchmarks/{scene}/{case}/depth_profiles.tsv"
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        case=case_of,
+        settings=lambda wc: settings_of(case_of(wc), "all"),
     script:
         "../scripts/depth_profiles.py"
 
@@ -47,15 +47,15 @@ rule dump_profiles:
         layer=lambda wc: f"{packing_dir(case_of(wc))}/layer.json",
     output:
         "results/{scene}/{case}/profiles_dump.h5",
-    params:
-        case=case_of,
-        settings=lambda wc: settings_of(case_of(wc), "all"),
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/{scene}/{case}/dump_profiles.log",
     benchmark:
         "benchmarks/{scene}/{case}/dump_profiles.tsv"
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        case=case_of,
+        settings=lambda wc: settings_of(case_of(wc), "all"),
     script:
         "../scripts/dump_profiles.py"

@@ -29,11 +29,6 @@ rule calibrate:
         com=case_paths(SCIENCE_STEADY, "com.h5"),
         profiles=case_paths(SCIENCE_STEADY, "profiles.h5"),
         shear=[Path(workflow.basedir) / CALIBRATION["shear_rheology"]] if CALIBRATION["source"] == "shear" else [],
-    params:
-        provenance=provenance_of(SCIENCE_STEADY),
-        in_fit=[c.scene != "steady_holdout" for c in SCIENCE_STEADY],
-        calibration=CALIBRATION,
-        g=config["material"]["g"],
     output:
         rheology="results/calibration/rheology.json",
         theory=THEORY_RHEOLOGY,
@@ -42,11 +37,16 @@ rule calibrate:
         check_csv="results/tables/calibration_check.csv",
         check_md="results/tables/calibration_check.md",
         figure=report("results/figures/mu_of_I.png", caption="../report/mu_of_I.rst", category="Calibration"),
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/science/calibrate.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        provenance=provenance_of(SCIENCE_STEADY),
+        in_fit=[c.scene != "steady_holdout" for c in SCIENCE_STEADY],
+        calibration=CALIBRATION,
+        g=config["material"]["g"],
     script:
         "../scripts/calibrate.py"
 
@@ -64,11 +64,11 @@ rule slip_choice:
         rheology=FIGURE_RHEOLOGY,
         csv="results/tables/slip_choice.csv",
         md="results/tables/slip_choice.md",
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/science/slip_choice.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
     script:
         "../scripts/slip_choice.py"
 
@@ -78,8 +78,6 @@ rule fig3:
         com=case_paths(SCIENCE["acceleration"], "com.h5"),
         profiles=case_paths(with_profiles(SCIENCE["acceleration"]), "profiles.h5"),
         rheology=FIGURE_RHEOLOGY,
-    params:
-        provenance=provenance_of(SCIENCE["acceleration"] + SCIENCE["steady"]),
     output:
         figure=report("results/figures/fig3_com_velocity.png", caption="../report/fig3.rst", category="Figure 3"),
         csv="results/tables/fig3_errors.csv",
@@ -96,11 +94,13 @@ rule fig3:
         # the onset scene's ensemble is rule onset's fig3_onset.*)
         onset_csv="results/tables/fig3_onset_acceleration.csv",
         onset_md="results/tables/fig3_onset_acceleration.md",
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/science/fig3.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        provenance=provenance_of(SCIENCE["acceleration"] + SCIENCE["steady"]),
     script:
         "../scripts/fig_com_velocity.py"
 
@@ -110,17 +110,17 @@ rule onset:
         com=case_paths(SCIENCE["onset"], "com.h5"),
         profiles=case_paths(with_profiles(SCIENCE["onset"]), "profiles.h5"),
         rheology=FIGURE_RHEOLOGY,
-    params:
-        provenance=provenance_of(SCIENCE["onset"]),
     output:
         figure=report("results/figures/fig3_onset.png", caption="../report/onset.rst", category="Figure 3"),
         csv="results/tables/fig3_onset.csv",
         md="results/tables/fig3_onset.md",
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/science/onset.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        provenance=provenance_of(SCIENCE["onset"]),
     script:
         "../scripts/onset.py"
 
@@ -130,8 +130,6 @@ rule fig4:
         com=case_paths(SCIENCE_DEC, "com.h5"),
         profiles=case_paths(SCIENCE_DEC, "profiles.h5"),
         rheology=FIGURE_RHEOLOGY,
-    params:
-        provenance=provenance_of(SCIENCE_DEC + SCIENCE["steady"]),
     output:
         figure=report("results/figures/fig4_flat_profiles.png", caption="../report/fig4.rst", category="Figure 4"),
         ensemble_csv="results/tables/fig4_ensemble.csv",
@@ -139,11 +137,13 @@ rule fig4:
         # the creeping layer measured inside the DEM (analysis.science.creep)
         creep_csv="results/tables/fig4_creep.csv",
         creep_md="results/tables/fig4_creep.md",
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/science/fig4.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        provenance=provenance_of(SCIENCE_DEC + SCIENCE["steady"]),
     script:
         "../scripts/fig_flat_profiles.py"
 
@@ -153,19 +153,19 @@ rule fig5:
         com=case_paths(SCIENCE["runout"], "com.h5"),
         profiles=case_paths(with_profiles(SCIENCE["runout"]), "profiles.h5"),
         rheology=FIGURE_RHEOLOGY,
-    params:
-        provenance=provenance_of(SCIENCE["runout"] + SCIENCE["steady"]),
     output:
         figure=report("results/figures/fig5_flat_distance.png", caption="../report/fig5.rst", category="Figure 5"),
         csv="results/tables/fig5_runout.csv",
         md="results/tables/fig5_runout.md",
         ensemble_csv="results/tables/fig5_ensemble.csv",
         ensemble_md="results/tables/fig5_ensemble.md",
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/science/fig5.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        provenance=provenance_of(SCIENCE["runout"] + SCIENCE["steady"]),
     script:
         "../scripts/fig_flat_distance.py"
 
@@ -176,11 +176,11 @@ rule grain_picture:
         com="results/{scene}/{case}/com.h5",
     output:
         figure=report("results/figures/grains_{scene}_{case}.png", caption="../report/grains.rst", category="Grains"),
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/science/grains_{scene}_{case}.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
     script:
         "../scripts/grain_picture.py"
 
@@ -196,10 +196,10 @@ rule paper_claims:
     output:
         csv="results/tables/paper_claims.csv",
         md="results/tables/paper_claims.md",
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/science/paper_claims.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
     script:
         "../scripts/paper_claims.py"

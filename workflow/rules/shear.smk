@@ -19,10 +19,17 @@ wildcard_constraints:
 # with the most target I is the reference, and every other scene sharing a target I with it is
 # compared with it there (a time-step or cell-size check: analysis.science.shear_checks).
 SHEAR_FIT_SCENES = [s for s in SHEAR_SCENES if len(shear_targets_of(s)) >= 4]
-SHEAR_REFERENCE = max(SHEAR_SCENES, key=lambda s: (len(shear_targets_of(s)), s == "plane_shear")) if SHEAR_SCENES else None
-SHEAR_CHECK_SCENES = [s for s in SHEAR_SCENES if s != SHEAR_REFERENCE and shear_targets_of(s) & shear_targets_of(SHEAR_REFERENCE)]
-SHEAR_TARGETS = [f"results/shear/{s}/{name}" for s in SHEAR_FIT_SCENES
-                 for name in ("summary.csv", "summary.md", "fits.json", "rheology.json", "mu_of_I.png")]
+SHEAR_REFERENCE = (
+    max(SHEAR_SCENES, key=lambda s: (len(shear_targets_of(s)), s == "plane_shear")) if SHEAR_SCENES else None
+)
+SHEAR_CHECK_SCENES = [
+    s for s in SHEAR_SCENES if s != SHEAR_REFERENCE and shear_targets_of(s) & shear_targets_of(SHEAR_REFERENCE)
+]
+SHEAR_TARGETS = [
+    f"results/shear/{s}/{name}"
+    for s in SHEAR_FIT_SCENES
+    for name in ("summary.csv", "summary.md", "fits.json", "rheology.json", "mu_of_I.png")
+]
 SHEAR_TARGETS += [f"results/shear/{s}/against_reference.{ext}" for s in SHEAR_CHECK_SCENES for ext in ("csv", "md")]
 
 
@@ -39,14 +46,14 @@ rule render_shear:
     output:
         deck="results/shear/{shear_scene}/{shear_case}/in.shear.lmp",
         data="results/shear/{shear_scene}/{shear_case}/shear.data",
-    params:
-        case=shear_case_of,
-        settings=lambda wc: shear_case_of(wc).settings("run"),
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/shear/{shear_scene}/{shear_case}/render_shear.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        case=shear_case_of,
+        settings=lambda wc: shear_case_of(wc).settings("run"),
     script:
         "../scripts/render_shear.py"
 
@@ -57,23 +64,23 @@ rule run_shear:
         data="results/shear/{shear_scene}/{shear_case}/shear.data",
     output:
         raw=directory("results/shear/{shear_scene}/{shear_case}/lammps"),
-    params:
-        case=shear_case_of,
-        settings=lambda wc: shear_case_of(wc).settings("run"),
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/shear/{shear_scene}/{shear_case}/run_shear.log",
     benchmark:
         "benchmarks/shear/{shear_scene}/{shear_case}/run_shear.tsv"
-    threads: 1
     # cheapest first: an interrupted sweep keeps every I it could afford
     priority: lambda wc: -int(shear_cpu_seconds(shear_case_of(wc)))
+    conda:
+        "../envs/longrunout.yaml"
+    threads: 1
     resources:
         tasks=1,
         mpi="mpirun",
         runtime=lambda wc: max(5, int(shear_cpu_seconds(shear_case_of(wc)) / 60 * 3)),
         mem_mb=1000,
+    params:
+        case=shear_case_of,
+        settings=lambda wc: shear_case_of(wc).settings("run"),
     script:
         "../scripts/run_shear.py"
 
@@ -83,21 +90,23 @@ rule shear_h5:
         raw="results/shear/{shear_scene}/{shear_case}/lammps",
     output:
         "results/shear/{shear_scene}/{shear_case}/shear.h5",
-    params:
-        case=shear_case_of,
-        settings=lambda wc: shear_case_of(wc).settings("all"),
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/shear/{shear_scene}/{shear_case}/shear_h5.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        case=shear_case_of,
+        settings=lambda wc: shear_case_of(wc).settings("all"),
     script:
         "../scripts/shear_h5.py"
 
 
 rule shear_rheology:
     input:
-        cases=lambda wc: [f"results/shear/{wc.shear_scene}/{c.name}/shear.h5" for c in shear_scene_cases(wc.shear_scene)],
+        cases=lambda wc: [
+            f"results/shear/{wc.shear_scene}/{c.name}/shear.h5" for c in shear_scene_cases(wc.shear_scene)
+        ],
         code=Path(workflow.basedir) / "analysis" / "science" / "shear_rheology.py",
         # the incline calibration of the paper's run (tracked), compared in summary.md and shaded on the figure
         incline=Path(workflow.basedir) / "docs" / "paper" / "rheology.json",
@@ -111,33 +120,38 @@ rule shear_rheology:
         fits="results/shear/{shear_scene}/fits.json",
         rheology="results/shear/{shear_scene}/rheology.json",
         figure="results/shear/{shear_scene}/mu_of_I.png",
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/shear/{shear_scene}/shear_rheology.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
     script:
         "../scripts/shear_rheology.py"
 
 
 rule shear_check:
     input:
-        reference=lambda wc: [f"results/shear/{SHEAR_REFERENCE}/{c.name}/shear.h5"
-                              for c in shear_scene_cases(SHEAR_REFERENCE)
-                              if c.I_target in shear_targets_of(wc.shear_scene)],
-        other=lambda wc: [f"results/shear/{wc.shear_scene}/{c.name}/shear.h5" for c in shear_scene_cases(wc.shear_scene)
-                          if c.I_target in shear_targets_of(SHEAR_REFERENCE)],
+        reference=lambda wc: [
+            f"results/shear/{SHEAR_REFERENCE}/{c.name}/shear.h5"
+            for c in shear_scene_cases(SHEAR_REFERENCE)
+            if c.I_target in shear_targets_of(wc.shear_scene)
+        ],
+        other=lambda wc: [
+            f"results/shear/{wc.shear_scene}/{c.name}/shear.h5"
+            for c in shear_scene_cases(wc.shear_scene)
+            if c.I_target in shear_targets_of(SHEAR_REFERENCE)
+        ],
         code=Path(workflow.basedir) / "analysis" / "science" / "shear_checks.py",
     output:
         csv="results/shear/{shear_scene}/against_reference.csv",
         md="results/shear/{shear_scene}/against_reference.md",
-    params:
-        reference=SHEAR_REFERENCE,
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/shear/{shear_scene}/shear_check.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        reference=SHEAR_REFERENCE,
     script:
         "../scripts/shear_check.py"
 
@@ -153,15 +167,19 @@ rule shear_docs:
         checks=[f"results/shear/{s}/against_reference.{ext}" for s in SHEAR_CHECK_SCENES for ext in ("csv", "md")],
     output:
         main=[f"docs/plane_shear/{name}" for name in SHEAR_DOC_FILES],
-        checks=[f"docs/plane_shear/{s}_against_{SHEAR_REFERENCE}.{ext}" for s in SHEAR_CHECK_SCENES
-                for ext in ("csv", "md")],
-    params:
-        pairs=lambda wc, input, output: " ".join(f"{a}:{b}" for a, b in zip(list(input.main) + list(input.checks),
-                                                                          list(output.main) + list(output.checks))),
-    conda:
-        "../envs/longrunout.yaml"
+        checks=[
+            f"docs/plane_shear/{s}_against_{SHEAR_REFERENCE}.{ext}"
+            for s in SHEAR_CHECK_SCENES
+            for ext in ("csv", "md")
+        ],
     log:
         "logs/shear/shear_docs.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        pairs=lambda wc, input, output: " ".join(
+            f"{a}:{b}" for a, b in zip(list(input.main) + list(input.checks), list(output.main) + list(output.checks))
+        ),
     shell:
         'for p in {params.pairs}; do cp "${{p%%:*}}" "${{p#*:}}"; done 2> {log}'

@@ -10,13 +10,28 @@ from analysis.scenes import slide_case_of, slide_cases_from_config
 SLIDES = {(c.scene, c.name): c for c in slide_cases_from_config(config)}
 # the stability map at the layer thickness (refused unless allow_unstable: true)
 check_slide_numerics(config, list(SLIDES.values()))
-SLIDE_CODE = [Path(workflow.basedir) / "analysis" / "dem" / name
-              for name in ("slide.py", "decks.py", "contact.py", "packing.py")]
+SLIDE_CODE = [
+    Path(workflow.basedir) / "analysis" / "dem" / name for name in ("slide.py", "decks.py", "contact.py", "packing.py")
+]
 SLIDE_DEPOSITS = [f"results/slide/{s}/{n}/deposit.h5" for s, n in SLIDES]
-SLIDE_TARGETS = ([f"results/slide_summary/{name}" for name in ("summary.csv", "summary.md", "cases.csv", "slide.png",
-                                                                 "deposits.png", "series.png", "paper_rows.md",
-                                                                 "paper_rows.csv", "fits.json")]
-                 if SLIDES else [])
+SLIDE_TARGETS = (
+    [
+        f"results/slide_summary/{name}"
+        for name in (
+            "summary.csv",
+            "summary.md",
+            "cases.csv",
+            "slide.png",
+            "deposits.png",
+            "series.png",
+            "paper_rows.md",
+            "paper_rows.csv",
+            "fits.json",
+        )
+    ]
+    if SLIDES
+    else []
+)
 
 
 rule slide:
@@ -25,23 +40,23 @@ rule slide:
 
 
 rule slide_initial:
-    output:
-        data="results/slide/{sscene}/{scase}/initial.data",
-        deck="results/slide/{sscene}/{scase}/in.slide.lmp",
     input:
         template=TEMPLATES / "in.slide.lmp",
         contact=TEMPLATES / "contact.lmp",
         code=SLIDE_CODE,
+    output:
+        data="results/slide/{sscene}/{scase}/initial.data",
+        deck="results/slide/{sscene}/{scase}/in.slide.lmp",
+    log:
+        "logs/slide/{sscene}/{scase}/slide_initial.log",
+    wildcard_constraints:
+        scase=r"H[0-9.]+_t[0-9.]+_s[0-9]+",
+    localrule: True
+    conda:
+        "../envs/longrunout.yaml"
     params:
         case=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase),
         settings=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase).settings("run"),
-    wildcard_constraints:
-        scase=r"H[0-9.]+_t[0-9.]+_s[0-9]+",
-    conda:
-        "../envs/longrunout.yaml"
-    log:
-        "logs/slide/{sscene}/{scase}/slide_initial.log",
-    localrule: True
     script:
         "../scripts/slide_initial.py"
 
@@ -52,24 +67,24 @@ rule slide_run:
         data="results/slide/{sscene}/{scase}/initial.data",
     output:
         raw=directory("results/slide/{sscene}/{scase}/lammps"),
-    params:
-        case=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase),
-        settings=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase).settings("run"),
-    wildcard_constraints:
-        scase=r"H[0-9.]+_t[0-9.]+_s[0-9]+",
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/slide/{sscene}/{scase}/slide_run.log",
     benchmark:
         "benchmarks/slide/{sscene}/{scase}/slide_run.tsv"
-    threads: RANKS
+    wildcard_constraints:
+        scase=r"H[0-9.]+_t[0-9.]+_s[0-9]+",
     # smallest volumes first: a sweep cut short keeps the cheapest complete points
     priority: lambda wc: -int(slide_case_of(SLIDES, wc.sscene, wc.scase).area_nominal_d2)
+    conda:
+        "../envs/longrunout.yaml"
+    threads: RANKS
     resources:
         tasks=RANKS,
         mpi="mpirun",
         mem_mb=2000,
+    params:
+        case=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase),
+        settings=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase).settings("run"),
     script:
         "../scripts/slide_run.py"
 
@@ -77,20 +92,22 @@ rule slide_run:
 rule slide_deposit:
     input:
         raw="results/slide/{sscene}/{scase}/lammps",
-        code=[Path(workflow.basedir) / "analysis" / "post" / "slide.py",
-              Path(workflow.basedir) / "analysis" / "dem" / "slide_cost.py"],
+        code=[
+            Path(workflow.basedir) / "analysis" / "post" / "slide.py",
+            Path(workflow.basedir) / "analysis" / "dem" / "slide_cost.py",
+        ],
     output:
         "results/slide/{sscene}/{scase}/deposit.h5",
+    log:
+        "logs/slide/{sscene}/{scase}/slide_deposit.log",
+    wildcard_constraints:
+        scase=r"H[0-9.]+_t[0-9.]+_s[0-9]+",
+    localrule: True
+    conda:
+        "../envs/longrunout.yaml"
     params:
         case=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase),
         settings=lambda wc: slide_case_of(SLIDES, wc.sscene, wc.scase).settings("all"),
-    wildcard_constraints:
-        scase=r"H[0-9.]+_t[0-9.]+_s[0-9]+",
-    conda:
-        "../envs/longrunout.yaml"
-    log:
-        "logs/slide/{sscene}/{scase}/slide_deposit.log",
-    localrule: True
     script:
         "../scripts/slide_deposit.py"
 
@@ -111,10 +128,10 @@ rule slide_summary:
         paper_rows="results/slide_summary/paper_rows.md",
         paper_rows_csv="results/slide_summary/paper_rows.csv",
         fits="results/slide_summary/fits.json",
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/slide/slide_summary.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
     script:
         "../scripts/slide_summary.py"

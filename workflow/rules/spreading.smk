@@ -9,14 +9,21 @@ from analysis.scenes import collapse_cases_from_config
 COLLAPSES = {(c.scene, c.name): c for c in collapse_cases_from_config(config)}
 # the stability map at the column height (refused unless allow_unstable: true)
 check_collapse_numerics(config, list(COLLAPSES.values()))
-COLLAPSE_CODE = [Path(workflow.basedir) / "analysis" / "dem" / name
-                 for name in ("collapse.py", "decks.py", "contact.py", "packing.py")]
+COLLAPSE_CODE = [
+    Path(workflow.basedir) / "analysis" / "dem" / name
+    for name in ("collapse.py", "decks.py", "contact.py", "packing.py")
+]
 
 
 COLLAPSE_DEPOSITS = [f"results/collapse/{s}/{n}/deposit.h5" for s, n in COLLAPSES]
-SPREADING_TARGETS = ([f"results/spreading/{name}" for name in ("summary.csv", "summary.md", "cases.csv", "spreading.png",
-                                                                  "deposits.png")]
-                     if COLLAPSES else [])
+SPREADING_TARGETS = (
+    [
+        f"results/spreading/{name}"
+        for name in ("summary.csv", "summary.md", "cases.csv", "spreading.png", "deposits.png")
+    ]
+    if COLLAPSES
+    else []
+)
 
 
 rule spreading:
@@ -25,23 +32,23 @@ rule spreading:
 
 
 rule collapse_initial:
-    output:
-        data="results/collapse/{cscene}/{ccase}/initial.data",
-        deck="results/collapse/{cscene}/{ccase}/in.collapse.lmp",
     input:
         template=TEMPLATES / "in.collapse.lmp",
         contact=TEMPLATES / "contact.lmp",
         code=COLLAPSE_CODE,
+    output:
+        data="results/collapse/{cscene}/{ccase}/initial.data",
+        deck="results/collapse/{cscene}/{ccase}/in.collapse.lmp",
+    log:
+        "logs/collapse/{cscene}/{ccase}/collapse_initial.log",
+    wildcard_constraints:
+        ccase=r"L[0-9.]+_a[0-9.]+_s[0-9]+",
+    localrule: True
+    conda:
+        "../envs/longrunout.yaml"
     params:
         case=collapse_of,
         settings=lambda wc: collapse_of(wc).settings("run"),
-    wildcard_constraints:
-        ccase=r"L[0-9.]+_a[0-9.]+_s[0-9]+",
-    conda:
-        "../envs/longrunout.yaml"
-    log:
-        "logs/collapse/{cscene}/{ccase}/collapse_initial.log",
-    localrule: True
     script:
         "../scripts/collapse_initial.py"
 
@@ -52,24 +59,24 @@ rule collapse_run:
         data="results/collapse/{cscene}/{ccase}/initial.data",
     output:
         raw=directory("results/collapse/{cscene}/{ccase}/lammps"),
-    params:
-        case=collapse_of,
-        settings=lambda wc: collapse_of(wc).settings("run"),
-    wildcard_constraints:
-        ccase=r"L[0-9.]+_a[0-9.]+_s[0-9]+",
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/collapse/{cscene}/{ccase}/collapse_run.log",
     benchmark:
         "benchmarks/collapse/{cscene}/{ccase}/collapse_run.tsv"
-    threads: RANKS
+    wildcard_constraints:
+        ccase=r"L[0-9.]+_a[0-9.]+_s[0-9]+",
     # tallest columns first (the cost grows with the grains and the collapse time)
     priority: lambda wc: int(collapse_of(wc).aspect ** 1.5 * collapse_of(wc).L_i_d ** 2)
+    conda:
+        "../envs/longrunout.yaml"
+    threads: RANKS
     resources:
         tasks=RANKS,
         mpi="mpirun",
         mem_mb=2000,
+    params:
+        case=collapse_of,
+        settings=lambda wc: collapse_of(wc).settings("run"),
     script:
         "../scripts/collapse_run.py"
 
@@ -80,16 +87,16 @@ rule collapse_deposit:
         code=Path(workflow.basedir) / "analysis" / "post" / "deposit.py",
     output:
         "results/collapse/{cscene}/{ccase}/deposit.h5",
+    log:
+        "logs/collapse/{cscene}/{ccase}/collapse_deposit.log",
+    wildcard_constraints:
+        ccase=r"L[0-9.]+_a[0-9.]+_s[0-9]+",
+    localrule: True
+    conda:
+        "../envs/longrunout.yaml"
     params:
         case=collapse_of,
         settings=lambda wc: collapse_of(wc).settings("all"),
-    wildcard_constraints:
-        ccase=r"L[0-9.]+_a[0-9.]+_s[0-9]+",
-    conda:
-        "../envs/longrunout.yaml"
-    log:
-        "logs/collapse/{cscene}/{ccase}/collapse_deposit.log",
-    localrule: True
     script:
         "../scripts/collapse_deposit.py"
 
@@ -104,10 +111,10 @@ rule collapse_summary:
         cases="results/spreading/cases.csv",
         figure="results/spreading/spreading.png",
         pictures="results/spreading/deposits.png",
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/spreading/collapse_summary.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
     script:
         "../scripts/collapse_summary.py"

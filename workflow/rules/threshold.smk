@@ -10,11 +10,19 @@ from analysis.scenes import ThresholdLookup, threshold_cases_from_config
 THRESHOLDS = {(c.scene, c.name): c for c in threshold_cases_from_config(config)}
 # the ThresholdCase of a (tscene, tcase) wildcard pair; a clear error if unknown
 threshold_of = ThresholdLookup(THRESHOLDS)
-THRESHOLD_CODE = [Path(workflow.basedir) / "analysis" / "dem" / name
-                  for name in ("threshold.py", "decks.py", "contact.py", "packing.py")]
-THRESHOLD_OUT = {"cases": "cases.csv", "points": "points.csv", "thresholds": "thresholds.csv",
-                 "flow_rule_cases": "flow_rule_cases.csv", "fits": "fits.json", "summary": "summary.md",
-                 "figure": "threshold.png"}
+THRESHOLD_CODE = [
+    Path(workflow.basedir) / "analysis" / "dem" / name
+    for name in ("threshold.py", "decks.py", "contact.py", "packing.py")
+]
+THRESHOLD_OUT = {
+    "cases": "cases.csv",
+    "points": "points.csv",
+    "thresholds": "thresholds.csv",
+    "flow_rule_cases": "flow_rule_cases.csv",
+    "fits": "fits.json",
+    "summary": "summary.md",
+    "figure": "threshold.png",
+}
 
 
 wildcard_constraints:
@@ -28,21 +36,21 @@ rule threshold_all:
 
 
 rule threshold_initial:
-    output:
-        data="results/threshold/{tscene}/{tcase}/initial.data",
-        deck="results/threshold/{tscene}/{tcase}/in.threshold.lmp",
     input:
         template=TEMPLATES / "in.threshold.lmp",
         contact=TEMPLATES / "contact.lmp",
         code=THRESHOLD_CODE,
-    params:
-        case=threshold_of,
-        settings=lambda wc: threshold_of(wc).settings("run"),
-    conda:
-        "../envs/longrunout.yaml"
+    output:
+        data="results/threshold/{tscene}/{tcase}/initial.data",
+        deck="results/threshold/{tscene}/{tcase}/in.threshold.lmp",
     log:
         "logs/threshold/{tscene}/{tcase}/threshold_initial.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        case=threshold_of,
+        settings=lambda wc: threshold_of(wc).settings("run"),
     script:
         "../scripts/threshold_initial.py"
 
@@ -53,20 +61,20 @@ rule threshold_run:
         data="results/threshold/{tscene}/{tcase}/initial.data",
     output:
         raw=directory("results/threshold/{tscene}/{tcase}/lammps"),
-    params:
-        case=threshold_of,
-        settings=lambda wc: threshold_of(wc).settings("run"),
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/threshold/{tscene}/{tcase}/threshold_run.log",
     benchmark:
         "benchmarks/threshold/{tscene}/{tcase}/threshold_run.tsv"
+    conda:
+        "../envs/longrunout.yaml"
     threads: RANKS
     resources:
         tasks=RANKS,
         mpi="mpirun",
         mem_mb=1000,
+    params:
+        case=threshold_of,
+        settings=lambda wc: threshold_of(wc).settings("run"),
     script:
         "../scripts/threshold_run.py"
 
@@ -77,19 +85,21 @@ rule threshold_summary:
         # the steady flows of the flow rule (tracked tables of the paper's run)
         fig3=Path(workflow.basedir) / "docs" / "paper" / "tables" / "fig3_ensemble.csv",
         calibration=Path(workflow.basedir) / "docs" / "paper" / "tables" / "calibration_cases.csv",
-        code=[Path(workflow.basedir) / "analysis" / "science" / name for name in ("threshold.py", "threshold_report.py")],
+        code=[
+            Path(workflow.basedir) / "analysis" / "science" / name for name in ("threshold.py", "threshold_report.py")
+        ],
     output:
         **{key: f"results/threshold/{name}" for key, name in THRESHOLD_OUT.items()},
+    log:
+        "logs/threshold/threshold_summary.log",
+    localrule: True
+    conda:
+        "../envs/longrunout.yaml"
     params:
         # the runs' costs, summed into fits.json (read if present; not a rerun trigger)
         benchmarks=[f"benchmarks/threshold/{s}/{n}/threshold_run.tsv" for s, n in THRESHOLDS],
         # the cost model's upper bound of every run, one core (analysis.dem.threshold.predicted_cpu_s)
         predicted_cpu_s=round(sum(predicted_threshold_cpu_s(c) for c in THRESHOLDS.values()), 1),
-    conda:
-        "../envs/longrunout.yaml"
-    log:
-        "logs/threshold/threshold_summary.log",
-    localrule: True
     script:
         "../scripts/threshold_summary.py"
 
@@ -100,12 +110,12 @@ rule threshold_docs:
         [f"results/threshold/{name}" for name in THRESHOLD_OUT.values()],
     output:
         [f"docs/threshold/{name}" for name in THRESHOLD_OUT.values()],
-    params:
-        pairs=lambda wc, input, output: " ".join(f"{a}:{b}" for a, b in zip(input, output)),
-    conda:
-        "../envs/longrunout.yaml"
     log:
         "logs/threshold/threshold_docs.log",
     localrule: True
+    conda:
+        "../envs/longrunout.yaml"
+    params:
+        pairs=lambda wc, input, output: " ".join(f"{a}:{b}" for a, b in zip(input, output)),
     shell:
         'for p in {params.pairs}; do cp "${{p%%:*}}" "${{p#*:}}"; done 2> {log}'
