@@ -120,6 +120,14 @@ def test_flat_stage_dissipates_and_ends_at_rest(tiny_run):
 def test_dump_profiles_agree_with_in_situ(tiny_run):
     insitu, _ = h5io.read(tiny_run / CASE / "profiles.h5")
     dump, _ = h5io.read(tiny_run / CASE / "profiles_dump.h5")
+    # the dump has one frame more than the periodic profiles: the switch step's (written at the stop,
+    # between two periodic frames); the in-situ profile of that step is profiles.h5's switch_*
+    extra = ~np.isin(np.round(dump["time"], 9), np.round(insitu["time"], 9))
+    switch = h5io.switch_profile(insitu)
+    assert extra.sum() == (0 if switch is None else 1)
+    if switch is not None:
+        assert dump["time"][extra][0] == pytest.approx(switch["time"], rel=1e-9)
+    dump = {k: (v[~extra] if k in ("time", "vx", "solid_fraction", "count") else v) for k, v in dump.items()}
     np.testing.assert_allclose(insitu["time"], dump["time"], rtol=1e-9)
     # LAMMPS may add a last partial bin at the top: compare the bins both have
     common = np.intersect1d(np.round(insitu["y"], 9), np.round(dump["y"], 9))
