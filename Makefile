@@ -45,7 +45,7 @@ paper: venv
 # .venv/test-versions.txt.
 test: venv
 	@$(BIN)/pip freeze --exclude-editable > $(VENV)/test-versions.txt
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(CORES)
 
 # Lint: ruff (pyproject.toml's [tool.ruff]), snakefmt on every rule file (its [tool.snakefmt]; also
 # in pre-commit) and Snakemake's own linter.

@@ -100,6 +100,7 @@ def test_initial_layer_is_overlap_free_on_the_slope_between_wall_and_gate():
 # ----- LAMMPS: one tiny slide end to end, and the enforced stop ----------------------------
 
 
+@pytest.mark.lammps
 def test_tiny_slide_comes_to_rest_beyond_the_foot_and_is_measured(tmp_path):
     case = _case()
     data, deck = tmp_path / "initial.data", tmp_path / "in.slide.lmp"
@@ -122,6 +123,7 @@ def test_tiny_slide_comes_to_rest_beyond_the_foot_and_is_measured(tmp_path):
         assert math.isfinite(f.attrs["ke_foot"]) and f.attrs["t_foot"] > 0
 
 
+@pytest.mark.lammps
 def test_not_at_rest_within_slide_max_s_fails_and_publishes_nothing(tmp_path):
     case = _case(slide_max_s=0.05, rest_min_tau=0)
     data, deck = tmp_path / "initial.data", tmp_path / "in.slide.lmp"
@@ -131,6 +133,7 @@ def test_not_at_rest_within_slide_max_s_fails_and_publishes_nothing(tmp_path):
     assert not (tmp_path / "lammps").exists()
 
 
+@pytest.mark.workflow
 def test_the_slide_target_is_in_the_dag(tmp_path):
     cfg = tmp_path / "c.yaml"
     cfg.write_text("fidelities: {fast: {E: 1.31e10, dt_factor: 40, pair_style: gran/hertz/history}}\n"

@@ -9,6 +9,9 @@ from analysis.dem import slide
 from analysis.post.slide import write_slide_deposit
 from analysis.scenes import slide_cases_from_config, validate_config
 
+# a tiny slide runs LAMMPS before the notebook opens its deposit
+pytestmark = pytest.mark.lammps
+
 ROOT = Path(__file__).resolve().parent.parent
 nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")

@@ -67,6 +67,7 @@ def _run(tmp_path, **scene) -> dict:
 
 # a 4 d layer: far above its threshold at 28 deg (tan 28 = 0.53, twice the grains' mu_s), far
 # below it at 8 deg (tan 8 = 0.14): the outcome does not depend on the seed
+@pytest.mark.lammps
 def test_tilted_from_rest_a_steep_layer_flows(tmp_path):
     out = _run(tmp_path, grid=[{"theta": 28, "h_d": [4]}], t_max_tau=20, onset_min_tau=3)
     assert out["outcome"] == "flows" and out["flowing"] == 1
@@ -74,12 +75,14 @@ def test_tilted_from_rest_a_steep_layer_flows(tmp_path):
     assert 3.5 < out["h_measured_d"] < 4.5
 
 
+@pytest.mark.lammps
 def test_tilted_from_rest_a_gentle_layer_stays(tmp_path):
     out = _run(tmp_path, grid=[{"theta": 8, "h_d": [4]}], t_max_tau=8, onset_min_tau=2)
     assert out["outcome"] == "stays" and out["flowing"] == 0
     assert out["v_com_max"] < out["v_flow"] and out["t_test_tau"] == pytest.approx(8, rel=0.02)
 
 
+@pytest.mark.lammps
 def test_brought_from_a_flow_a_gentle_layer_stops(tmp_path):
     out = _run(tmp_path, protocol="stop", theta_prep=28, prep_tau=6, grid=[{"theta": 8, "h_d": [4]}],
                t_max_tau=40, window_tau=3)
@@ -88,6 +91,7 @@ def test_brought_from_a_flow_a_gentle_layer_stops(tmp_path):
     assert out["v_rms_window"] < out["v_stop"] and out["t_test_tau"] < 40
 
 
+@pytest.mark.lammps
 def test_brought_from_a_flow_a_steep_layer_keeps_flowing(tmp_path):
     out = _run(tmp_path, protocol="stop", theta_prep=28, prep_tau=6, grid=[{"theta": 26, "h_d": [4]}],
                t_max_tau=10, window_tau=3)
