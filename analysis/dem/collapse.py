@@ -182,20 +182,30 @@ def run_collapse(case: CollapseCase, deck, data, out_dir, ranks=1, mpi="mpirun",
     ``out_dir`` then holds release.dump (the settled column), final.dump (the deposit at
     rest), series.txt (COM and toe), overlap.dump, log.lammps and run.json.
     """
-    label = f"collapse {case.scene}/{case.name}"
+    return run_release_deck(case, deck, data, out_dir, kind="collapse", mass="column", deck_name=DECK,
+                            ranks=ranks, mpi=mpi, log=log)
+
+
+def run_release_deck(case, deck, data, out_dir, kind: str, mass: str, deck_name: str, ranks=1, mpi="mpirun",
+                     log=None) -> dict:
+    """Run a deck that settles a finite mass, releases it and stops it at rest (the collapse and the
+    slide); check the series (``SERIES``), the settled and at-rest markers, the kinetic energy at the
+    stop, the dumps and the overlaps; publish ``out_dir`` (nothing is published when a check fails).
+    ``kind``/``mass`` name the scene and the mass in the messages ("collapse", "column")."""
+    label = f"{kind} {case.scene}/{case.name}"
     deck_text = Path(deck).read_text()
     out_dir = Path(out_dir)
-    work, info = run_deck(deck_text, DECK, {"initial.data": Path(data)}, out_dir, ranks=ranks, mpi=mpi,
+    work, info = run_deck(deck_text, deck_name, {"initial.data": Path(data)}, out_dir, ranks=ranks, mpi=mpi,
                           label=label, numerics=case.numerics, log_stream=log)
     try:
         series = read_ave_time(work / SERIES)
         if series["t"].size == 0 or not all(np.all(np.isfinite(v)) for v in series.values()):
-            raise LammpsRunError(f"{label}: the collapse series holds NaN or nothing: the integration blew "
+            raise LammpsRunError(f"{label}: the {kind} series holds NaN or nothing: the integration blew "
                                  f"up; lower dt_factor (now {case.numerics['dt_factor']})")
         try:
             stop, filled = marker(info, "at_rest"), marker(info, "filled")
         except KeyError as exc:
-            raise LammpsRunError(f"{label}: LAMMPS ended without declaring the column settled and the "
+            raise LammpsRunError(f"{label}: LAMMPS ended without declaring the {mass} settled and the "
                                  f"deposit at rest ({exc})") from None
         if not stop["ke"] < case.ke_rest_gd * case.material["g"] * case.material["d"]:
             raise LammpsRunError(f"{label}: the deposit's kinetic energy at the stop, {stop['ke']:.3g} J/kg, "
@@ -208,7 +218,7 @@ def run_collapse(case: CollapseCase, deck, data, out_dir, ranks=1, mpi="mpirun",
         summary = {**run_summary(info, overlap, case.material["d"], decks.deck_hash(deck_text)),
                    "filled": filled, "at_rest": stop}
         write_json(work / "run.json", summary)
-        (work / DECK).unlink()
+        (work / deck_name).unlink()
         (work / "initial.data").unlink()
         publish_dir(work, out_dir)
     except BaseException as exc:

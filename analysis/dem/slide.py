@@ -29,9 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis.dem import decks
-from analysis.dem.grains import max_overlap
-from analysis.dem.lammps_output import marker, read_ave_time
-from analysis.dem.launch import LammpsRunError, check_overlap, discard, publish_dir, run_deck, run_summary, write_json
+from analysis.dem.collapse import run_release_deck
 from analysis.dem.packing import LATTICE_PITCH, TYPE_BASE, TYPE_FLOW, base_row, grains_for_thickness
 from analysis.dem.packing import truncated_gaussian_diameters
 from analysis.scenes import SlideCase
@@ -217,36 +215,5 @@ def run_slide(case: SlideCase, deck, data, out_dir, ranks=1, mpi="mpirun", log=N
     ``out_dir`` then holds release.dump (the settled layer), final.dump (the deposit at rest),
     series.txt (COM, toe and tail), overlap.dump, log.lammps and run.json.
     """
-    label = f"slide {case.scene}/{case.name}"
-    deck_text = Path(deck).read_text()
-    out_dir = Path(out_dir)
-    work, info = run_deck(deck_text, DECK, {"initial.data": Path(data)}, out_dir, ranks=ranks, mpi=mpi,
-                          label=label, numerics=case.numerics, log_stream=log)
-    try:
-        series = read_ave_time(work / SERIES)
-        if series["t"].size == 0 or not all(np.all(np.isfinite(v)) for v in series.values()):
-            raise LammpsRunError(f"{label}: the slide series holds NaN or nothing: the integration blew "
-                                 f"up; lower dt_factor (now {case.numerics['dt_factor']})")
-        try:
-            stop, filled = marker(info, "at_rest"), marker(info, "filled")
-        except KeyError as exc:
-            raise LammpsRunError(f"{label}: LAMMPS ended without declaring the layer settled and the "
-                                 f"deposit at rest ({exc})") from None
-        if not stop["ke"] < case.ke_rest_gd * case.material["g"] * case.material["d"]:
-            raise LammpsRunError(f"{label}: the deposit's kinetic energy at the stop, {stop['ke']:.3g} J/kg, "
-                                 f"is above the at-rest threshold")
-        for name in ("release.dump", "final.dump"):
-            if not (work / name).exists():
-                raise LammpsRunError(f"{label}: {name} missing")
-        overlap = max_overlap(work / "overlap.dump")
-        check_overlap(overlap, case.material["d"], case.numerics["max_overlap_d"], label, case.numerics)
-        summary = {**run_summary(info, overlap, case.material["d"], decks.deck_hash(deck_text)),
-                   "filled": filled, "at_rest": stop}
-        write_json(work / "run.json", summary)
-        (work / DECK).unlink()
-        (work / "initial.data").unlink()
-        publish_dir(work, out_dir)
-    except BaseException as exc:
-        discard(work, exc)
-        raise
-    return summary
+    return run_release_deck(case, deck, data, out_dir, kind="slide", mass="layer", deck_name=DECK,
+                            ranks=ranks, mpi=mpi, log=log)
