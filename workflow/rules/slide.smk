@@ -11,7 +11,8 @@ SLIDES = {(c.scene, c.name): c for c in slide_cases_from_config(config)}
 # the stability map at the layer thickness (refused unless allow_unstable: true)
 check_slide_numerics(config, list(SLIDES.values()))
 SLIDE_CODE = [
-    Path(workflow.basedir) / "analysis" / "dem" / name for name in ("slide.py", "collapse.py", "decks.py", "contact.py", "packing.py")
+    Path(workflow.basedir) / "analysis" / "dem" / name
+    for name in ("slide.py", "collapse.py", "decks.py", "contact.py", "packing.py")
 ]
 SLIDE_DEPOSITS = [f"results/slide/{s}/{n}/deposit.h5" for s, n in SLIDES]
 SLIDE_TARGETS = (
