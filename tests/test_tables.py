@@ -31,3 +31,20 @@ def test_plus_minus_never_hides_a_missing_interval():
     assert plus_minus(1.234, 0.0567) == "1.23 ± 0.057"
     assert plus_minus(1.234, float("nan")) == "1.23 (not resolved)"
     assert plus_minus(float("nan"), 0.1) == "nan"
+
+
+def test_write_table_keeps_the_old_file_when_a_row_fails(tmp_path):
+    """A writer that fails half-way leaves the previous table whole and no temporary file."""
+    class Broken:
+        def __str__(self):
+            raise RuntimeError("unprintable")
+
+    csv_path, md_path = tmp_path / "t.csv", tmp_path / "t.md"
+    write_table([{"a": 1.0}], csv_path=csv_path, md_path=md_path)
+    before = csv_path.read_text(), md_path.read_text()
+    with pytest.raises(RuntimeError):
+        write_table([{"a": 2.0}, {"a": Broken()}], csv_path=csv_path)
+    with pytest.raises(RuntimeError):
+        write_table([{"a": 2.0}, {"a": Broken()}], md_path=md_path)
+    assert (csv_path.read_text(), md_path.read_text()) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.csv", "t.md"]

@@ -1,9 +1,14 @@
-"""CSV and Markdown tables of dict rows (the science tables under ``results/tables``)."""
+"""CSV and Markdown tables of dict rows (the science tables under ``results/tables``).
+
+Every file is written to a temporary file beside it and renamed into place, so that a failed
+or interrupted writer never leaves a truncated table behind (``analysis.post.atomic``)."""
 from __future__ import annotations
 
 import csv
 import math
 from pathlib import Path
+
+from analysis.post.atomic import atomic_path
 
 MD_MAX_COLUMNS = 10
 
@@ -41,7 +46,7 @@ def write_table(rows: list[dict], csv_path=None, md_path=None, floatfmt="{:.4g}"
         rows = [{"note": "no cases"}]
     keys = list(columns) if columns is not None else list(rows[0])
     if csv_path is not None:
-        with open(csv_path, "w", newline="") as fh:
+        with atomic_path(csv_path) as tmp, open(tmp, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=keys, extrasaction="ignore")
             w.writeheader()
             for r in rows:
@@ -64,5 +69,5 @@ def write_table(rows: list[dict], csv_path=None, md_path=None, floatfmt="{:.4g}"
             lines.append("")
         lines += ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
         lines += ["| " + " | ".join(_fmt(r.get(k), floatfmt) for k in keys) + " |" for r in rows]
-        with open(md_path, "w") as fh:
+        with atomic_path(md_path) as tmp, open(tmp, "w") as fh:
             fh.write("\n".join(lines) + "\n")
