@@ -3,7 +3,7 @@
 # step, gran/hertz/history) beside the same columns at the paper's numerics (dt_factor 1,
 # pair_style granular: hertz/material + mindlin), same seeds, so the same initial lattice and
 # diameters (analysis.dem.collapse.column_packing is deterministic in the seed); paired by seed in
-# summary.md's fidelity line (analysis.science.spreading.fidelity_comparison).
+# summary.md's fidelity line and fidelity.{csv,md} (analysis.science.spreading.fidelity_comparison).
 #   snakemake -j2 spreading --configfile config/collapse_exact.yaml
 #   mkdir -p docs/spreading/exact && cp results/spreading/* docs/spreading/exact/
 # About 40x the fast CPU per case (docs/spreading/exact/cases.csv: loop_s).

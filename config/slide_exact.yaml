@@ -3,7 +3,7 @@
 # `volume`, fast: E as the paper, 40x its time step, gran/hertz/history) beside the same slides at
 # the paper's numerics (dt_factor 1, pair_style granular), same seeds: the same lattice and
 # diameters (analysis.dem.slide.slope_packing is deterministic in the seed), each settled in its
-# own deck at its own step; paired by seed (analysis.science.slide.fidelity_comparison).
+# own deck at its own step; paired by seed (analysis.science.slide_fidelity.fidelity_comparison).
 #   snakemake -j2 slide --configfile config/slide_exact.yaml
 #   mkdir -p docs/slide/exact && cp results/slide_summary/* docs/slide/exact/
 # The `volume` cases are config/slide_full.yaml's (same settings: a run of that config is reused).

@@ -24,6 +24,9 @@ The paper's statements tested (``paper_rows``):
   with alpha_bed, the foot angle relative to the bed wherever the distal part lies (valley or
   slope, :func:`analysis.post.deposit.bed_foot_angle`, computed here from the deposit's stored
   profile: alpha_bed = alpha_fit where the valley fit applies).
+
+The slides of one (H_d, theta, thickness_ratio) and seed run at two time steps are paired by seed
+(fine minus coarse, Student-t over the pairs: :mod:`analysis.science.slide_fidelity`).
 """
 from __future__ import annotations
 
@@ -36,7 +39,7 @@ import h5py
 import theory
 from analysis.post.deposit import bed_foot_angle
 from analysis.post.h5io import atomic_path
-from analysis.science import slide_figures
+from analysis.science import slide_fidelity, slide_figures
 from analysis.science.ensemble import T_INTERVAL_NOTE, mean_sem
 from analysis.science.slide_trends import (angle_trends, linear_fit, main_ratio, resolved, thickness_trends,
                                            volume_trends)
@@ -52,7 +55,7 @@ CASE_COLUMNS = ("scene", "case", "H_d", "theta", "seed", "n_grains", "atoms", "A
                 "R_f_over_eq22", "R_i_over_paper", "RiLcom_over_H_mu0", "L_over_eq24", "strata_rho", "order_rho",
                 "slope_fraction", "detached_fraction", "fill_time", "stop_time", "simulated_predicted_s", "steps",
                 "loop_s", "cpu_s", "cpu_predicted_s", "max_overlap_d_measured", "alpha_bed_deg", "alpha_bed_bins",
-                "alpha_bed_where", "alpha_bed_reason")
+                "alpha_bed_where", "alpha_bed_reason", "fidelity", "thickness_ratio", "dt", "toe_d")
 
 
 def read_case(path, mu0: float) -> dict:
@@ -232,8 +235,9 @@ def cost_by_height(rows: list[dict], full_sweep_json=None) -> dict:
 def summarize_slides(deposits, rheology_json, outputs, full_sweep_json=None) -> dict:
     """deposit.h5 files (every slide scene) and the calibrated rheology -> the ensemble table (CSV +
     Markdown), the case table, the paper rows (CSV + Markdown), the headline numbers (JSON) and the
-    figures (``outputs``: summary, md, cases, paper_rows, paper_rows_csv, fits, figure, pictures,
-    series paths)."""
+    figures, and the fidelity table of the slides run at two time steps (``outputs``: summary, md, cases,
+    paper_rows, paper_rows_csv, fits, figure, pictures, series, fidelity_csv, fidelity_md paths;
+    :mod:`analysis.science.slide_fidelity`)."""
     mu0 = float(json.loads(Path(rheology_json).read_text())["mu0"])
     rows = [read_case(p, mu0) for p in deposits]
     if not rows:
@@ -273,6 +277,8 @@ def summarize_slides(deposits, rheology_json, outputs, full_sweep_json=None) -> 
                      f"{plus_minus(t['R_f_d_exp'], t['R_f_d_exp_ci'])}; dα/d ln A "
                      f"{plus_minus(t['alpha_vs_ln_A'], t['alpha_vs_ln_A_ci'])}°.")
     notes.append(bed_angle_note(rows, ens))
+    pair_sets = slide_fidelity.write(rows, outputs.fidelity_csv, outputs.fidelity_md)
+    notes.extend(slide_fidelity.summary_lines(pair_sets))
     write_table(ens, csv_path=outputs.summary, md_path=outputs.md, notes=notes, md_rows=md_rows)
     prow = paper_rows(rows, trends, mu0)
     write_table(prow, csv_path=outputs.paper_rows_csv, md_path=outputs.paper_rows,
@@ -280,7 +286,7 @@ def summarize_slides(deposits, rheology_json, outputs, full_sweep_json=None) -> 
                        "Ratios: mean ± 95 % Student-t interval over every run; exponents and slopes: least-squares "
                        "fits over every run with their 95 % t intervals (n − 2 dof). 'consistent' = the paper's "
                        "value inside the interval; 'not resolved' = the interval holds 0.", ""])
-    fits = {"mu0": mu0, "cases": len(rows), "groups": len(ens), "trends": trends,
+    fits = {"mu0": mu0, "cases": len(rows), "groups": len(ens), "trends": trends, "fidelity": pair_sets,
             "trends_by_theta": {f"{t['theta']:g}": t for t in trends},
             "angle_trends_by_H": {f"{t['H_d']:g}": t for t in angle_trends(rows)},
             "thickness_ratio_main": main_ratio(rows),

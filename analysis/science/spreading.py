@@ -25,6 +25,7 @@ import h5py
 import numpy as np
 
 from analysis.post.h5io import atomic_path
+from analysis.science import fidelity
 from analysis.science.ensemble import T_INTERVAL_NOTE, mean_sem, t_quantile
 from analysis.science.tables import plus_minus, write_table
 
@@ -247,33 +248,25 @@ def size_comparison(ens: list[dict]) -> list[dict]:
     return out
 
 
+FIDELITY_KEYS = ("L_i_d", "aspect")
+FIDELITY_QUANTITIES = {"runout_norm": "(L_f − L_i)/L_i", "height_norm": "H_f/L_i", "alpha_fit_deg": "foot angle [°]",
+                       "R_f_norm": "R_f/L_i", "L_com_norm": "L_COM/L_i", "stop_time": "stop time [s]",
+                       "max_overlap_d_measured": "largest overlap [d]"}
+
+
 def fidelity_comparison(rows: list[dict]) -> list[dict]:
     """Cases of the same (L_i_d, aspect, seed) run at two time steps (two scenes): the mean over
-    seeds of the paired difference (smaller dt minus larger) of the runout, height and foot
-    angle, with its 95 % Student-t interval.  Same seed = same initial lattice and diameters."""
-    by = {}
-    for r in rows:
-        by.setdefault((float(r["L_i_d"]), float(r["aspect"]), int(r["seed"])), []).append(r)
-    pairs: dict[tuple, list[tuple[dict, dict]]] = {}
-    for (L, a, _seed), rs in by.items():
-        for fine in rs:
-            for coarse in rs:
-                if float(fine["dt"]) < float(coarse["dt"]):
-                    pairs.setdefault((L, a, fine["scene"], coarse["scene"]), []).append((fine, coarse))
-    out = []
-    for (L, a, fine_scene, coarse_scene), ps in sorted(pairs.items()):
-        row = {"L_i_d": L, "aspect": a, "fine": fine_scene, "coarse": coarse_scene, "n_pairs": len(ps),
-               "dt_fine": float(ps[0][0]["dt"]), "dt_coarse": float(ps[0][1]["dt"])}
-        for q in ("runout_norm", "height_norm", "alpha_fit_deg", "max_overlap_d_measured"):
-            s = mean_sem([f[q] - c[q] for f, c in ps])
-            row[f"{q}_diff"], row[f"{q}_diff_ci"] = s["mean"], s["ci"]
-        out.append(row)
-    return out
+    seeds of the paired difference (smaller dt minus larger) of :data:`FIDELITY_QUANTITIES`, with
+    its 95 % Student-t interval (:func:`analysis.science.fidelity.paired_comparison`).  Same seed =
+    same initial lattice and diameters."""
+    return fidelity.paired_comparison(rows, FIDELITY_KEYS, FIDELITY_QUANTITIES)
 
 
-def summarize_collapses(deposits, summary_csv, summary_md, cases_csv, figure_path, pictures_path=None) -> dict:
+def summarize_collapses(deposits, summary_csv, summary_md, cases_csv, figure_path, pictures_path=None,
+                        fidelity_csv=None, fidelity_md=None) -> dict:
     """deposit.h5 files (every collapse scene) -> the ensemble table (CSV + Markdown with the
-    comparison with the literature), the case table and the figure; returns the fits."""
+    comparison with the literature), the case table, the figure and (given its paths) the
+    fidelity table (``analysis.science.fidelity.write_fidelity``); returns the fits."""
     rows = [read_case(p) for p in deposits]
     if not rows:
         raise ValueError("collapse_summary: no deposits (the config has no collapse cases)")
@@ -316,7 +309,8 @@ def summarize_collapses(deposits, summary_csv, summary_md, cases_csv, figure_pat
                      f"{plus_minus(c['runout_norm_diff'], c['runout_norm_diff_ci'])}, H_f/L_i "
                      f"{plus_minus(c['height_norm_diff'], c['height_norm_diff_ci'])}, foot angle "
                      f"{plus_minus(c['alpha_fit_deg_diff'], c['alpha_fit_deg_diff_ci'])}° (Welch 95 %).")
-    for c in fidelity_comparison(rows):
+    pair_sets = fidelity_comparison(rows)
+    for c in pair_sets:
         notes.append(f"- Fidelity, a = {c['aspect']:g}, L_i = {c['L_i_d']:g} d: {c['fine']} (dt = {c['dt_fine']:.3g} s) "
                      f"minus {c['coarse']} (dt = {c['dt_coarse']:.3g} s), paired by seed ({c['n_pairs']} pairs): runout "
                      f"{plus_minus(c['runout_norm_diff'], c['runout_norm_diff_ci'])}, H_f/L_i "
@@ -327,6 +321,10 @@ def summarize_collapses(deposits, summary_csv, summary_md, cases_csv, figure_pat
                  f"deposit height, heights ≥ 1.5 d); published saturation {FOOT_ANGLE_SATURATION_DEG:g}° for a > 3 "
                  f"(Lajeunesse et al. 2004, as used by Parez & Aharonov 2015).")
     write_table(ens, csv_path=summary_csv, md_path=summary_md, notes=notes, md_rows=md_rows)
+    if fidelity_csv is not None:
+        fidelity.write_fidelity(pair_sets, FIDELITY_KEYS, FIDELITY_QUANTITIES,
+                                lambda r: f"a = {r['aspect']:g}, L_i = {r['L_i_d']:g} d", fidelity_csv, fidelity_md,
+                                "Column collapse: fidelity, the same columns at two time steps")
     figure(rows, ens, figure_path)
     if pictures_path is not None:
         deposit_pictures(rows, pictures_path)

@@ -29,6 +29,8 @@ SLIDE_TARGETS = (
             "paper_rows.md",
             "paper_rows.csv",
             "fits.json",
+            "fidelity.csv",
+            "fidelity.md",
         )
     ]
     if SLIDES
@@ -123,7 +125,13 @@ rule slide_summary:
         full_sweep=Path(workflow.basedir) / "docs" / "slide" / "full_sweep_cost.json",
         code=[
             Path(workflow.basedir) / "analysis" / "science" / name
-            for name in ("slide.py", "slide_trends.py", "slide_figures.py")
+            for name in (
+                "slide.py",
+                "slide_trends.py",
+                "slide_figures.py",
+                "slide_fidelity.py",
+                "fidelity.py",
+            )
         ],
     output:
         summary="results/slide_summary/summary.csv",
@@ -135,6 +143,9 @@ rule slide_summary:
         paper_rows="results/slide_summary/paper_rows.md",
         paper_rows_csv="results/slide_summary/paper_rows.csv",
         fits="results/slide_summary/fits.json",
+        # the slides run at two time steps, paired by seed (a header and "no pairs" without them)
+        fidelity_csv="results/slide_summary/fidelity.csv",
+        fidelity_md="results/slide_summary/fidelity.md",
     log:
         "logs/slide/slide_summary.log",
     localrule: True

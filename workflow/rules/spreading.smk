@@ -20,7 +20,15 @@ COLLAPSE_DEPOSITS = [f"results/collapse/{s}/{n}/deposit.h5" for s, n in COLLAPSE
 SPREADING_TARGETS = (
     [
         f"results/spreading/{name}"
-        for name in ("summary.csv", "summary.md", "cases.csv", "spreading.png", "deposits.png")
+        for name in (
+            "summary.csv",
+            "summary.md",
+            "cases.csv",
+            "spreading.png",
+            "deposits.png",
+            "fidelity.csv",
+            "fidelity.md",
+        )
     ]
     if COLLAPSES
     else []
@@ -107,13 +115,16 @@ rule collapse_deposit:
 rule collapse_summary:
     input:
         deposits=COLLAPSE_DEPOSITS,
-        code=Path(workflow.basedir) / "analysis" / "science" / "spreading.py",
+        code=[Path(workflow.basedir) / "analysis" / "science" / name for name in ("spreading.py", "fidelity.py")],
     output:
         summary="results/spreading/summary.csv",
         md="results/spreading/summary.md",
         cases="results/spreading/cases.csv",
         figure="results/spreading/spreading.png",
         pictures="results/spreading/deposits.png",
+        # the columns run at two time steps, paired by seed (a header and "no pairs" without them)
+        fidelity_csv="results/spreading/fidelity.csv",
+        fidelity_md="results/spreading/fidelity.md",
     log:
         "logs/spreading/collapse_summary.log",
     localrule: True
