@@ -27,6 +27,7 @@ include: "workflow/rules/spreading.smk"
 include: "workflow/rules/shear.smk"
 include: "workflow/rules/slide.smk"
 include: "workflow/rules/threshold.smk"
+include: "workflow/rules/width.smk"
 
 
 rule all:
@@ -35,3 +36,4 @@ rule all:
         all_case_outputs(),
         FIELD_TARGETS,
         science_outputs(),
+        WIDTH_TARGETS,
