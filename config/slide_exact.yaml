@@ -1,12 +1,13 @@
 # The finite slide at the paper's own numerics (issue 19 item 6, docs/slide.md "Fidelity"): the
 # smallest slide of config/slide_full.yaml (H = 24 d at 30 deg, thickness_ratio 0.25; scene
 # `volume`, fast: E as the paper, 40x its time step, gran/hertz/history) beside the same slides at
-# the paper's numerics (dt_factor 1, pair_style granular), same seeds: the same lattice and
-# diameters (analysis.dem.slide.slope_packing is deterministic in the seed), each settled in its
-# own deck at its own step; paired by seed (analysis.science.slide_fidelity.fidelity_comparison).
+# the paper's numerics (dt_factor 1, pair_style granular), same seeds, 6 of them (three more than
+# the sweep's, for the resolution of the paired difference): the same lattice and diameters
+# (analysis.dem.slide.slope_packing is deterministic in the seed), each settled in its own deck at
+# its own step; paired by seed (analysis.science.slide_fidelity.fidelity_comparison).
 #   snakemake -j2 slide --configfile config/slide_exact.yaml
 #   mkdir -p docs/slide/exact && cp results/slide_summary/* docs/slide/exact/
-# The `volume` cases are config/slide_full.yaml's (same settings: a run of that config is reused).
+# The `volume` cases of seeds 1-3 are config/slide_full.yaml's (same settings: a run of that config is reused).
 material:
   d: 0.1
   poisson: 0.235
@@ -40,12 +41,12 @@ slide:
     fidelity: fast
     H_d: [24]
     theta: [30]
-    seed: [1, 2, 3]
+    seed: [1, 2, 3, 4, 5, 6]
     thickness_ratio: 0.25
   volume_exact:
-    description: "The H = 24 d, 30 deg slides of scene volume at the paper's numerics (dt_factor 1, pair granular), same seeds"
+    description: "The H = 24 d, 30 deg slides of scene volume at the paper's numerics (dt_factor 1, pair granular), seeds 1-6"
     fidelity: exact
     H_d: [24]
     theta: [30]
-    seed: [1, 2, 3]
+    seed: [1, 2, 3, 4, 5, 6]
     thickness_ratio: 0.25
