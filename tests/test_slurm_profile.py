@@ -171,7 +171,7 @@ def _shear_runs() -> list[dict]:
 
 DECK_KINDS = {  # kind -> (docs table, config, cases)
     "collapse": ("spreading", "collapse.yaml", collapse_cases_from_config),
-    "slide": ("slide", "slide.yaml", slide_cases_from_config),
+    "slide": ("slide", "slide_full.yaml", slide_cases_from_config),  # docs/slide/ is its run
     "threshold": ("threshold", "threshold.yaml", threshold_cases_from_config),
 }
 

@@ -46,12 +46,12 @@ from analysis.scenes import CollapseCase, ShearCase, SlideCase, ThresholdCase
 
 SAFETY = 1.5  # the margin of analysis.dem.cost.runtime_minutes (tests/test_slurm_profile.py checks they agree)
 # Upper envelopes, rounded up, of the wall time of the LAMMPS loop (``loop_s``) of every run in
-# docs/spreading/cases.csv (config/collapse.yaml), docs/slide/cases.csv (config/slide.yaml),
+# docs/spreading/cases.csv (config/collapse.yaml), docs/slide/cases.csv (config/slide_full.yaml),
 # docs/threshold/cases.csv (config/threshold.yaml) and docs/plane_shear/run_costs.csv
 # (config/shear.yaml) over the model's CPU seconds for the steps that run took (see the module's
 # docstring); tests/test_slurm_profile.py recomputes them from those files.  To be refitted when
 # the sweeps grow.
-WALL_OVER_BUDGET = {"collapse": 4.6, "slide": 11.0, "threshold": 11.0, "shear": 12.0}
+WALL_OVER_BUDGET = {"collapse": 4.6, "slide": 3.1, "threshold": 11.0, "shear": 12.0}
 
 
 def request_minutes(cpu_s: float, ranks: int = 1, safety: float = SAFETY) -> int:
