@@ -208,8 +208,8 @@ def converged_width(rows: list[dict], aim=RESOLUTION_AIM) -> tuple[float | None,
         return None, (f"the ensemble does not resolve convergence at the {100 * aim:g} % level "
                       f"(v_inf against the widest, {widest:g} d: {each})")
     upto = narrower[-1]["width_d"]
-    span = f"{best:g} d" if best == upto else f"{best:g} d to {upto:g} d"
-    return best, (f"converged from {best:g} d: every width {span} is not resolved from the widest "
+    span = f"the width {best:g} d is" if best == upto else f"every width from {best:g} d to {upto:g} d is"
+    return best, (f"converged from {best:g} d: {span} not resolved from the widest "
                   f"({widest:g} d), at a resolution below {100 * aim:g} % ({each})")
 
 
