@@ -84,8 +84,9 @@ def test_onset_figure_draws_every_seed(tmp_path):
     assert (tmp_path / "onset.png").stat().st_size > 10_000
 
 
-def test_make_onset_from_files(tmp_path):
-    """The rule's entry point on com.h5 and profiles.h5 files (matched by scene and case) and a rheology.json."""
+def _onset_files(tmp_path, case_folders=False):
+    """com.h5 and profiles.h5 of three seeds (two late starts, one arrest) and a figure rheology.json; in
+    case folders <tmp>/onset/h24_s<k>/ (the workflow's layout) when ``case_folders``."""
     import json
 
     from analysis.post import h5io
@@ -95,7 +96,12 @@ def test_make_onset_from_files(tmp_path):
     com_paths, prof_paths = [], []
     for k, (com, a) in enumerate(cases):
         a = {**a, "scene": "onset"}
-        c, p = tmp_path / f"com{k}.h5", tmp_path / f"prof{k}.h5"
+        if case_folders:
+            folder = tmp_path / "onset" / f"h24_s{k + 1}"
+            folder.mkdir(parents=True)
+            c, p = folder / "com.h5", folder / "profiles.h5"
+        else:
+            c, p = tmp_path / f"com{k}.h5", tmp_path / f"prof{k}.h5"
         h5io.write_com(c, com["time"], com["x_com"], com["v_com"], com["ke"], com["stage"], a)
         pr = _profiles(com, a, lambda t: 0.8 - 1e-3 * t)
         h5io.write_profiles(p, pr["y"], pr["time"], pr["vx"], pr["solid_fraction"], np.ones_like(pr["vx"]), a)
@@ -108,6 +114,23 @@ def test_make_onset_from_files(tmp_path):
     rh.write_text(json.dumps({"default_model": "paper", "figure_slip_model": "slip", "mu0": TRUE_SLIP.mu0,
                               "beta": TRUE_SLIP.beta, "nu": TRUE_SLIP.nu,
                               "models": {"paper": paper.to_json(), "slip": slip.to_json()}}))
+    return com_paths, prof_paths, rh
+
+
+def test_onset_command_reads_the_case_folders(tmp_path):
+    """python -m analysis.science.onset ONSET_DIR ...: every case folder's com.h5 and profiles.h5."""
+    _onset_files(tmp_path, case_folders=True)
+    out = [tmp_path / n for n in ("onset.png", "o.csv", "o.md")]
+    assert onset.main([str(tmp_path / "onset"), str(tmp_path / "figure_rheology.json")] + [str(p) for p in out]) == 0
+    text = out[2].read_text()
+    assert "Model: slip" in text and out[0].stat().st_size > 10_000
+    with pytest.raises(SystemExit, match="no \\*/com.h5"):
+        onset.main([str(tmp_path / "empty"), str(tmp_path / "figure_rheology.json")] + [str(p) for p in out])
+
+
+def test_make_onset_from_files(tmp_path):
+    """The rule's entry point on com.h5 and profiles.h5 files (matched by scene and case) and a rheology.json."""
+    com_paths, prof_paths, rh = _onset_files(tmp_path)
     (row,) = onset.make_onset(com_paths, prof_paths, rh, tmp_path / "onset.png", tmp_path / "o.csv", tmp_path / "o.md")
     assert row["scene"] == "onset" and row["n_arrested"] == 1 and row["n_profiles"] == 3
     assert row["dnu_stall_mean"] < 0 and "Model: slip" in (tmp_path / "o.md").read_text()

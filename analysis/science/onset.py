@@ -284,3 +284,31 @@ def make_onset(com_paths, profile_paths, rheology_path, figure_path, csv_path, m
     plt.close(fig)
     return rows
 
+
+
+def main(argv=None) -> int:
+    """``python -m analysis.science.onset ONSET_DIR RHEOLOGY_JSON FIGURE CSV MD``: the onset table and
+    figure from the com.h5 (and profiles.h5) of every case folder in ONSET_DIR (e.g. results/onset),
+    outside the workflow (rule ``onset`` does the same with the figures' calibration)."""
+    import argparse
+    from pathlib import Path
+
+    ap = argparse.ArgumentParser(description=main.__doc__)
+    ap.add_argument("onset_dir", type=Path)
+    ap.add_argument("rheology", type=Path)
+    ap.add_argument("figure", type=Path)
+    ap.add_argument("csv", type=Path)
+    ap.add_argument("md", type=Path)
+    a = ap.parse_args(argv)
+    com = sorted(a.onset_dir.glob("*/com.h5"))
+    if not com:
+        raise SystemExit(f"{a.onset_dir}: no */com.h5 (run the onset scene first)")
+    profiles = [p.with_name("profiles.h5") for p in com if p.with_name("profiles.h5").exists()]
+    for r in make_onset([str(p) for p in com], [str(p) for p in profiles], str(a.rheology), str(a.figure),
+                        str(a.csv), str(a.md)):
+        print(r)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
