@@ -38,7 +38,7 @@ from pathlib import Path
 from analysis.post.h5io import atomic_path
 from analysis.science.ensemble import mean_sem
 from analysis.science.spreading import A_TALL, linear_prefactor, prefactor_at
-from analysis.science.tables import plus_minus, write_table
+from analysis.science.tables import plus_minus, strict_json, write_table
 
 G = 9.81  # m/s^2, the decks' gravity
 A_SHORT_MAX = 2.3  # short-column regime of Lube et al. (2005): a < 2.3
@@ -290,18 +290,7 @@ def write_outputs(res: dict, out_dir) -> None:
     with atomic_path(md_path) as tmp:
         write_table(md_rows, md_path=tmp, notes=notes)
     with atomic_path(json_path) as tmp:
-        Path(tmp).write_text(json.dumps(_finite(res), indent=1, sort_keys=True, allow_nan=False) + "\n")
-
-
-def _finite(obj):
-    """``obj`` with every NaN or infinite float replaced by None (strict JSON: null)."""
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_finite(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
+        Path(tmp).write_text(json.dumps(strict_json(res), indent=1, sort_keys=True, allow_nan=False) + "\n")
 
 
 def config_mu_gg(config_path) -> float:

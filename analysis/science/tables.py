@@ -21,6 +21,20 @@ def _fmt(x, floatfmt="{:.4g}"):
     return "" if x is None else str(x)
 
 
+def strict_json(obj):
+    """``obj`` ready for strict JSON (``json.dumps(..., allow_nan=False)``): every NaN or infinite float
+    becomes None (null), numpy scalars Python numbers, tuples lists; dicts and lists recursively."""
+    if isinstance(obj, dict):
+        return {k: strict_json(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [strict_json(v) for v in obj]
+    if getattr(obj, "ndim", None) == 0 and hasattr(obj, "item"):  # a numpy scalar
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
 def plus_minus(value, half, fmt="{:.3g}", half_fmt="{:.2g}") -> str:
     """'value ± half' for a reader's table ('value (not resolved)' when half is NaN, 'nan' for a NaN value)."""
     if value is None or not math.isfinite(float(value)):

@@ -59,7 +59,7 @@ import numpy as np
 from analysis.post.atomic import atomic_path
 from analysis.post.h5io import read
 from analysis.science import ensemble
-from analysis.science.tables import write_table
+from analysis.science.tables import plus_minus, strict_json, write_table
 
 TRACKED = Path(__file__).resolve().parents[2] / "docs" / "paper"
 RHEOLOGY = TRACKED / "rheology.json"  # the calibration's nu (h_flow of u_b)
@@ -322,8 +322,6 @@ def _pct(value, half) -> str:
 
 
 def _pm(value, half, fmt) -> str:
-    from analysis.science.tables import plus_minus
-
     return plus_minus(value, half, fmt=fmt, half_fmt="{:.2g}")
 
 
@@ -377,22 +375,10 @@ def notes(res: dict) -> list[str]:
     return out
 
 
-def _json_safe(obj):
-    if isinstance(obj, dict):
-        return {k: _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_safe(v) for v in obj]
-    if isinstance(obj, (np.floating, np.integer)):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def summary(res: dict) -> dict:
     """The headline numbers (width_convergence.json): per scene the 48-vs-96 systematic of v_inf in % with its
     95 % half-width, the converged width (null if none) and the settings."""
-    return _json_safe({"schema": SCHEMA, "quantity": "v_inf", "level": ensemble.LEVEL,
+    return strict_json({"schema": SCHEMA, "quantity": "v_inf", "level": ensemble.LEVEL,
                        "resolution_aim_pct": 100 * RESOLUTION_AIM, "calibration_width_d": CALIBRATION_WIDTH_D,
                        "figures_width_d": FIGURES_WIDTH_D, **res["scenes"]})
 
